@@ -1,0 +1,44 @@
+#pragma once
+/// \file
+/// One NMPC agent: an OCP definition, a solver backend, its per-sample data and its plan.
+/// The three structures are coordinators that compose agents (not subclasses of each other).
+
+#include <memory>
+
+#include "hitch/control/controllers/agent_report.hpp"
+#include "hitch/control/controllers/clock.hpp"
+#include "hitch/control/solvers/ocp_solver.hpp"
+
+namespace hitch::control {
+
+class Agent {
+ public:
+  /// `solver` must have been built for `definition`.
+  Agent(AgentId id, OcpDefinition definition, std::unique_ptr<OcpSolver> solver);
+
+  AgentId id() const noexcept { return id_; }
+  const OcpDefinition& definition() const noexcept { return definition_; }
+  /// The data the coordinator fills before solve().
+  OcpData& data() noexcept { return data_; }
+  /// The current plan: after solve() the new solution, or the shifted previous plan when the
+  /// solve failed. plan().valid is false until a first solve succeeds.
+  const OcpSolution& plan() const noexcept { return plan_; }
+
+  /// Moves the plan one sample forward (done once per sample, before solve() and before the
+  /// other agent reads this plan). No-op without a valid plan.
+  void shift_plan() noexcept;
+  /// Solves with the shifted plan as warm start; times the solve with `clock` (may be null).
+  AgentReport solve(const Clock* clock) noexcept;
+  /// First input of the plan, or the first input reference without a valid plan.
+  double first_input(int index) const noexcept;
+  void reset() noexcept;
+
+ private:
+  AgentId id_;
+  OcpDefinition definition_;
+  std::unique_ptr<OcpSolver> solver_;
+  OcpData data_;
+  OcpSolution plan_;
+};
+
+}  // namespace hitch::control

@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// The interface shared by the three NMPC structures (paper, section III): estimate and
+/// references in, steering command, per-agent timing and solver status out.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "hitch/control/controllers/agent_report.hpp"
+#include "hitch/control/path/horizon_reference.hpp"
+#include "hitch/control/types.hpp"
+
+namespace hitch::control {
+
+enum class ControllerStructure : std::uint8_t { kCentralized, kDecentralized, kDistributed };
+
+/// "centralized", "decentralized", "distributed".
+std::string_view to_string(ControllerStructure s) noexcept;
+/// Inverse of to_string; std::nullopt for anything else.
+std::optional<ControllerStructure> parse_controller_structure(std::string_view name) noexcept;
+
+/// Inputs of one control sample. The references must have the controller's horizon length.
+struct ControllerInput {
+  State estimate = State::Zero();      ///< x_hat = (x_t, y_t, psi_t, x_i, y_i, psi_i)
+  SlipParameters slip;                 ///< Current estimate of mu, kappa, eta.
+  Input measured_steer_rad = Input::Zero();  ///< u_r: the last measured steering angles.
+  const HorizonReference* tractor_reference = nullptr;
+  const HorizonReference* trailer_reference = nullptr;
+};
+
+/// Outputs of one control sample.
+struct ControllerOutput {
+  /// Allocates the predicted horizons for N steps.
+  explicit ControllerOutput(int horizon_steps);
+  SteeringCommand command;  ///< Always finite and within the steering limits.
+  AgentReports agents;
+  /// True when every agent's command comes from a successful solve this sample.
+  bool all_converged = false;
+  /// Predicted positions of the tractor and trailer over the horizon (rows x_m, y_m).
+  Eigen::Matrix<double, 2, Eigen::Dynamic> predicted_tractor_m;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> predicted_trailer_m;
+};
+
+/// One NMPC structure. Not thread-safe; one instance per control loop.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual ControllerStructure structure() const noexcept = 0;
+  virtual int horizon_steps() const noexcept = 0;
+  /// Forgets every plan (the next sample cold-starts).
+  virtual void reset() noexcept = 0;
+  /// Computes the command for this sample. Never throws. If an agent's solve fails, its part of
+  /// the command comes from its shifted previous plan (AgentReport::used_fallback); without any
+  /// plan it holds the measured steering angle. Non-finite values never leave this function.
+  virtual void step(const ControllerInput& input, ControllerOutput& output) noexcept = 0;
+};
+
+}  // namespace hitch::control

@@ -1,0 +1,106 @@
+#pragma once
+/// \file
+/// The three NMPC structures of the paper as coordinators of agents, and a factory that builds
+/// them from typed options.
+
+#include <functional>
+#include <memory>
+
+#include "hitch/control/controllers/agent.hpp"
+#include "hitch/control/controllers/controller.hpp"
+#include "hitch/control/ocp/agent_ocps.hpp"
+#include "hitch/control/solvers/ipopt_solver.hpp"
+
+namespace hitch::control {
+
+/// Builds the solver backend of one agent from its OCP definition.
+using SolverFactory = std::function<std::unique_ptr<OcpSolver>(const OcpDefinition&)>;
+
+/// CeNMPC (paper III-A): one OCP on the full model, both inputs.
+class CentralizedController final : public Controller {
+ public:
+  CentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
+                        const SteeringLimits& limits, const SolverFactory& solvers,
+                        const Clock* clock);
+  ControllerStructure structure() const noexcept override {
+    return ControllerStructure::kCentralized;
+  }
+  int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
+  void reset() noexcept override;
+  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+
+ private:
+  HorizonOptions horizon_;
+  SteeringLimits limits_;
+  const Clock* clock_;
+  Agent agent_;
+};
+
+/// DeNMPC (paper III-B): tractor and trailer agents without communication; the trailer model
+/// drops the coupling term and holds the current tractor yaw estimate in beta.
+class DecentralizedController final : public Controller {
+ public:
+  DecentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
+                          const SteeringLimits& limits, const SolverFactory& solvers,
+                          const Clock* clock);
+  ControllerStructure structure() const noexcept override {
+    return ControllerStructure::kDecentralized;
+  }
+  int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
+  void reset() noexcept override;
+  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+
+ private:
+  HorizonOptions horizon_;
+  SteeringLimits limits_;
+  const Clock* clock_;
+  Agent tractor_;
+  Agent trailer_;
+};
+
+/// DiNMPC (paper III-C): cooperative tractor agent (eq. 29) and independent trailer agent
+/// (eq. 31). Each uses the other's input plan from the previous sample, shifted by one step
+/// (one exchange per sample, Jacobi-style, so the two solves are independent of each other).
+class DistributedController final : public Controller {
+ public:
+  DistributedController(const HorizonOptions& horizon, const NmpcWeights& weights,
+                        const SteeringLimits& limits, const SolverFactory& solvers,
+                        const Clock* clock);
+  ControllerStructure structure() const noexcept override {
+    return ControllerStructure::kDistributed;
+  }
+  int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
+  void reset() noexcept override;
+  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+
+ private:
+  HorizonOptions horizon_;
+  SteeringLimits limits_;
+  const Clock* clock_;
+  Agent tractor_;
+  Agent trailer_;
+};
+
+/// Which backend solves the agents' OCPs.
+enum class SolverKind : std::uint8_t { kIpopt };
+std::string_view to_string(SolverKind k) noexcept;
+std::optional<SolverKind> parse_solver_kind(std::string_view name) noexcept;
+
+/// Everything needed to build a controller. validate() throws std::invalid_argument naming the
+/// field.
+struct ControllerOptions {
+  ControllerStructure structure = ControllerStructure::kCentralized;
+  HorizonOptions horizon;
+  NmpcWeights weights;
+  SteeringLimits limits;
+  SolverKind solver = SolverKind::kIpopt;
+  IpoptOptions ipopt;
+  void validate() const;
+};
+
+/// Builds the controller (validates first). `clock` may be null (times are then 0) and must
+/// outlive the controller.
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
+                                            const Clock* clock);
+
+}  // namespace hitch::control

@@ -1,0 +1,42 @@
+#include "controllers/coordination.hpp"
+#include "hitch/control/controllers/nmpc_controllers.hpp"
+
+namespace hitch::control {
+
+CentralizedController::CentralizedController(const HorizonOptions& horizon,
+                                             const NmpcWeights& weights,
+                                             const SteeringLimits& limits,
+                                             const SolverFactory& solvers, const Clock* clock)
+    : horizon_(horizon),
+      limits_(limits),
+      clock_(clock),
+      agent_(AgentId::kCentralized, make_centralized_ocp(horizon, weights, limits),
+             solvers(make_centralized_ocp(horizon, weights, limits))) {}
+
+void CentralizedController::reset() noexcept { agent_.reset(); }
+
+void CentralizedController::step(const ControllerInput& in, ControllerOutput& out) noexcept {
+  if (!detail::references_ok(in, horizon_.horizon_steps)) {
+    detail::hold_measured(in, limits_, out);
+    return;
+  }
+  agent_.shift_plan();
+  OcpData& d = agent_.data();
+  d.x0 = in.estimate;
+  d.model.slip = in.slip;
+  detail::fill_body_reference(*in.tractor_reference, d.state_ref, kXt);
+  detail::fill_body_reference(*in.trailer_reference, d.state_ref, kXi);
+  detail::fill_input_reference(in.measured_steer_rad(kDeltaT), d.input_ref, 0);
+  detail::fill_input_reference(in.measured_steer_rad(kDeltaI), d.input_ref, 1);
+
+  const AgentReport report = agent_.solve(clock_);
+  out.agents.items[0] = report;
+  out.agents.count = 1;
+  out.all_converged = !report.used_fallback;
+  out.command.tractor_rad = agent_.first_input(0);
+  out.command.trailer_rad = agent_.first_input(1);
+  detail::copy_prediction(agent_, kXt, *in.tractor_reference, out.predicted_tractor_m);
+  detail::copy_prediction(agent_, kXi, *in.trailer_reference, out.predicted_trailer_m);
+}
+
+}  // namespace hitch::control

@@ -1,0 +1,380 @@
+#include "summary_json.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <initializer_list>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace hitch::app {
+namespace {
+
+using control::AgentId;
+using control::AgentTimingSummary;
+using control::ErrorStats;
+using control::RunSummary;
+using control::TimingStats;
+using nlohmann::json;
+
+constexpr double kMsPerS = 1000.0;
+
+// ---------------------------------------------------------------------------------------------
+// Writing
+
+json error_json(const ErrorStats& e) {
+  return json{{"mean", e.mean_m}, {"max", e.max_m}, {"samples", e.samples}};
+}
+
+json timing_json(const TimingStats& t) {
+  return json{
+      {"median", t.median_s * kMsPerS}, {"p95", t.p95_s * kMsPerS}, {"max", t.max_s * kMsPerS}};
+}
+
+json agent_json(const AgentTimingSummary& a) {
+  return json{{"agent", std::string(control::to_string(a.agent))},
+              {"samples", a.samples},
+              {"preparation", timing_json(a.preparation)},
+              {"feedback", timing_json(a.feedback)},
+              {"overall", timing_json(a.overall)}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading: every accessor names the full path of the field it looks at.
+
+[[noreturn]] void fail(const std::string& path, std::string_view what) {
+  throw std::invalid_argument("run summary JSON: " + std::string(what) + " at '" +
+                              (path.empty() ? std::string("(root)") : path) + "'");
+}
+
+std::string child_path(const std::string& parent, std::string_view key) {
+  return parent.empty() ? std::string(key) : parent + "." + std::string(key);
+}
+
+const json& object_at(const json& value, const std::string& path) {
+  if (!value.is_object()) fail(path, "expected an object");
+  return value;
+}
+
+const json& member(const json& parent, const std::string& parent_path, std::string_view key) {
+  object_at(parent, parent_path);
+  const auto it = parent.find(key);
+  if (it == parent.end()) fail(child_path(parent_path, key), "missing field");
+  return *it;
+}
+
+double read_double(const json& parent, const std::string& parent_path, std::string_view key) {
+  const json& v = member(parent, parent_path, key);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();  // how non-finite is written
+  if (!v.is_number()) fail(child_path(parent_path, key), "expected a number");
+  return v.get<double>();
+}
+
+int to_int(const json& v, const std::string& path) {
+  if (!v.is_number_integer()) fail(path, "expected an integer");
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+      fail(path, "integer out of range");
+    }
+    return static_cast<int>(u);
+  }
+  const auto i = v.get<std::int64_t>();
+  if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max()) {
+    fail(path, "integer out of range");
+  }
+  return static_cast<int>(i);
+}
+
+int read_int(const json& parent, const std::string& parent_path, std::string_view key) {
+  return to_int(member(parent, parent_path, key), child_path(parent_path, key));
+}
+
+int read_optional_int(const json& parent, const std::string& parent_path, std::string_view key) {
+  object_at(parent, parent_path);
+  const auto it = parent.find(key);
+  return it == parent.end() ? 0 : to_int(*it, child_path(parent_path, key));
+}
+
+std::uint64_t read_u64(const json& parent, const std::string& parent_path, std::string_view key) {
+  const json& v = member(parent, parent_path, key);
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>();
+  if (v.is_number_integer() && v.get<std::int64_t>() >= 0) {
+    return static_cast<std::uint64_t>(v.get<std::int64_t>());
+  }
+  fail(child_path(parent_path, key), "expected a non-negative integer");
+}
+
+std::string read_string(const json& parent, const std::string& parent_path, std::string_view key) {
+  const json& v = member(parent, parent_path, key);
+  if (!v.is_string()) fail(child_path(parent_path, key), "expected a string");
+  return v.get<std::string>();
+}
+
+ErrorStats read_error(const json& parent, const std::string& parent_path, std::string_view key) {
+  const std::string path = child_path(parent_path, key);
+  const json& v = member(parent, parent_path, key);
+  ErrorStats e;
+  e.mean_m = read_double(v, path, "mean");
+  e.max_m = read_double(v, path, "max");
+  e.samples = read_optional_int(v, path, "samples");
+  return e;
+}
+
+TimingStats read_timing(const json& parent, const std::string& parent_path, std::string_view key) {
+  const std::string path = child_path(parent_path, key);
+  const json& v = member(parent, parent_path, key);
+  TimingStats t;
+  t.median_s = read_double(v, path, "median") / kMsPerS;
+  t.p95_s = read_double(v, path, "p95") / kMsPerS;
+  t.max_s = read_double(v, path, "max") / kMsPerS;
+  return t;
+}
+
+AgentId read_agent(const json& parent, const std::string& parent_path) {
+  const std::string name = read_string(parent, parent_path, "agent");
+  for (int k = 0; k < control::kAgentCount; ++k) {
+    const auto id = static_cast<AgentId>(k);
+    if (control::to_string(id) == name) return id;
+  }
+  fail(child_path(parent_path, "agent"), "unknown agent '" + name + "'");
+}
+
+RunSummary read_summary(const json& j, const std::string& path) {
+  object_at(j, path);
+  RunSummary s;
+  s.controller = read_string(j, path, "controller");
+  s.solver = read_string(j, path, "solver");
+  s.scenario = read_string(j, path, "scenario");
+  s.seed = read_u64(j, path, "seed");
+  control::RunMetrics& m = s.metrics;
+  m.samples = read_int(j, path, "samples");
+
+  const std::string errors_path = child_path(path, "errors_m");
+  const json& errors = member(j, path, "errors_m");
+  const std::string tractor_path = child_path(errors_path, "tractor");
+  const json& tractor = member(errors, errors_path, "tractor");
+  m.errors.tractor_straight = read_error(tractor, tractor_path, "straight");
+  m.errors.tractor_curved = read_error(tractor, tractor_path, "curved");
+  const std::string trailer_path = child_path(errors_path, "trailer");
+  const json& trailer = member(errors, errors_path, "trailer");
+  m.errors.trailer_straight = read_error(trailer, trailer_path, "straight");
+  m.errors.trailer_curved = read_error(trailer, trailer_path, "curved");
+
+  const std::string timing_path = child_path(path, "timing_ms");
+  const json& timing = member(j, path, "timing_ms");
+  if (!timing.is_array()) fail(timing_path, "expected an array");
+  m.timing.reserve(timing.size());
+  for (std::size_t i = 0; i < timing.size(); ++i) {
+    const std::string entry_path = timing_path + "[" + std::to_string(i) + "]";
+    const json& entry = object_at(timing[i], entry_path);
+    AgentTimingSummary a;
+    a.agent = read_agent(entry, entry_path);
+    a.samples = read_optional_int(entry, entry_path, "samples");
+    a.preparation = read_timing(entry, entry_path, "preparation");
+    a.feedback = read_timing(entry, entry_path, "feedback");
+    a.overall = read_timing(entry, entry_path, "overall");
+    m.timing.push_back(a);
+  }
+
+  m.solver_failures = read_int(j, path, "solver_failures");
+  m.fallback_commands = read_optional_int(j, path, "fallback_commands");
+  m.bound_violations = read_int(j, path, "bound_violations");
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Text tables
+
+std::string fixed(double value, int decimals) {
+  std::array<char, 64> buffer{};
+  std::snprintf(buffer.data(), buffer.size(), "%.*f", decimals, value);
+  return buffer.data();
+}
+
+std::string pad_right(std::string_view text, std::size_t width) {
+  std::string out(text);
+  if (out.size() < width) out.append(width - out.size(), ' ');
+  return out;
+}
+
+std::string pad_left(std::string_view text, std::size_t width) {
+  std::string out;
+  if (text.size() < width) out.append(width - text.size(), ' ');
+  out.append(text);
+  return out;
+}
+
+// Appends one line made of cells; the last cell's trailing spaces are dropped.
+void append_line(std::string& out, std::initializer_list<std::string> cells) {
+  std::string line;
+  for (const auto& cell : cells) {
+    if (!line.empty()) line += "  ";
+    line += cell;
+  }
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  out += line;
+  out += '\n';
+}
+
+constexpr std::string_view kSimulated = "simulated";
+constexpr std::string_view kPaper = "paper (field)";
+
+// Table I column widths.
+constexpr std::size_t kControllerW = 13;  // "decentralized"
+constexpr std::size_t kSourceW = 13;      // "paper (field)"
+constexpr std::size_t kNumberW = 6;       // "12.345"
+constexpr std::size_t kErrorW = 16;       // "tractor straight"; holds " 0.123 /  0.456"
+
+std::string error_cell(const ErrorStats& e) {
+  return pad_left(
+      pad_left(fixed(e.mean_m, 3), kNumberW) + " / " + pad_left(fixed(e.max_m, 3), kNumberW),
+      kErrorW);
+}
+
+std::string paper_error_cell(double mean_m) {
+  const std::size_t indent = kErrorW - (2 * kNumberW + 3);  // align with the simulated mean
+  return pad_right(std::string(indent, ' ') + pad_left(fixed(mean_m, 3), kNumberW), kErrorW);
+}
+
+// Table II column widths.
+constexpr std::size_t kAgentW = 21;  // "decentralized-trailer"
+constexpr std::size_t kStatW = 6;    // "median"
+constexpr std::size_t kTimeW = 11;   // "preparation"
+
+std::string time_cell(double value_ms) { return pad_left(fixed(value_ms, 4), kTimeW); }
+
+void append_run_notes(std::string& out, const std::vector<RunSummary>& runs) {
+  for (const auto& run : runs) {
+    const control::RunMetrics& m = run.metrics;
+    out += "  simulated " + run.controller + ": solver " + run.solver + ", scenario " +
+           run.scenario + ", seed " + std::to_string(run.seed) + ", " + std::to_string(m.samples) +
+           " samples\n";
+    out += "    solver failures " + std::to_string(m.solver_failures) + ", fallback commands " +
+           std::to_string(m.fallback_commands) + ", bound violations " +
+           std::to_string(m.bound_violations) + "\n";
+  }
+}
+
+}  // namespace
+
+json to_json(const RunSummary& summary) {
+  const control::RunMetrics& m = summary.metrics;
+  json timing = json::array();
+  for (const auto& agent : m.timing) timing.push_back(agent_json(agent));
+  return json{
+      {"controller", summary.controller},
+      {"solver", summary.solver},
+      {"scenario", summary.scenario},
+      {"seed", summary.seed},
+      {"samples", m.samples},
+      {"errors_m",
+       {{"tractor",
+         {{"straight", error_json(m.errors.tractor_straight)},
+          {"curved", error_json(m.errors.tractor_curved)}}},
+        {"trailer",
+         {{"straight", error_json(m.errors.trailer_straight)},
+          {"curved", error_json(m.errors.trailer_curved)}}}}},
+      {"timing_ms", std::move(timing)},
+      {"solver_failures", m.solver_failures},
+      {"fallback_commands", m.fallback_commands},
+      {"bound_violations", m.bound_violations},
+  };
+}
+
+RunSummary summary_from_json(const json& json_value) { return read_summary(json_value, ""); }
+
+json compare_to_json(const std::vector<RunSummary>& runs) {
+  json array = json::array();
+  for (const auto& run : runs) array.push_back(to_json(run));
+  return json{{"runs", std::move(array)}};
+}
+
+std::vector<RunSummary> compare_from_json(const json& json_value) {
+  const json& runs = member(json_value, "", "runs");
+  if (!runs.is_array()) fail("runs", "expected an array");
+  std::vector<RunSummary> out;
+  out.reserve(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    out.push_back(read_summary(runs[i], "runs[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+std::string format_table_i(const std::vector<RunSummary>& runs, bool with_paper) {
+  std::string out = with_paper
+                        ? "Table I: Euclidean tracking error, m (simulated: mean / max; paper "
+                          "(field): mean)\n"
+                        : "Table I: Euclidean tracking error, m (simulated: mean / max)\n";
+  append_line(out, {pad_right("controller", kControllerW), pad_right("source", kSourceW),
+                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
+                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
+  append_line(
+      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
+            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  for (const auto& run : runs) {
+    const control::TrackingErrors& e = run.metrics.errors;
+    append_line(out, {pad_right(run.controller, kControllerW), pad_right(kSimulated, kSourceW),
+                      error_cell(e.tractor_straight), error_cell(e.tractor_curved),
+                      error_cell(e.trailer_straight), error_cell(e.trailer_curved)});
+    const control::PaperTableIRow* paper =
+        with_paper ? control::find_paper_table_i(run.controller) : nullptr;
+    if (paper != nullptr) {
+      append_line(
+          out,
+          {pad_right(run.controller, kControllerW), pad_right(kPaper, kSourceW),
+           paper_error_cell(paper->tractor_straight_m), paper_error_cell(paper->tractor_curved_m),
+           paper_error_cell(paper->trailer_straight_m), paper_error_cell(paper->trailer_curved_m)});
+    }
+  }
+  if (runs.empty()) out += "  (no runs)\n";
+  append_run_notes(out, runs);
+  if (with_paper) out += "  paper (field): real tractor-trailer on bumpy wet grass (Table I)\n";
+  return out;
+}
+
+std::string format_table_ii(const std::vector<RunSummary>& runs, bool with_paper) {
+  std::string out = with_paper
+                        ? "Table II: execution time per sample, ms (simulated: median / p95 / "
+                          "max; paper (field): as reported)\n"
+                        : "Table II: execution time per sample, ms (simulated: median / p95 / "
+                          "max)\n";
+  append_line(out, {pad_right("agent", kAgentW), pad_right("source", kSourceW),
+                    pad_right("stat", kStatW), pad_left("preparation", kTimeW),
+                    pad_left("feedback", kTimeW), pad_left("overall", kTimeW)});
+  append_line(out, {std::string(kAgentW, '-'), std::string(kSourceW, '-'), std::string(kStatW, '-'),
+                    std::string(kTimeW, '-'), std::string(kTimeW, '-'), std::string(kTimeW, '-')});
+  bool any_agent = false;
+  for (const auto& run : runs) {
+    for (const auto& a : run.metrics.timing) {
+      any_agent = true;
+      const std::string agent = pad_right(control::to_string(a.agent), kAgentW);
+      const std::string source = pad_right(kSimulated, kSourceW);
+      append_line(
+          out,
+          {agent, source, pad_right("median", kStatW), time_cell(a.preparation.median_s * kMsPerS),
+           time_cell(a.feedback.median_s * kMsPerS), time_cell(a.overall.median_s * kMsPerS)});
+      append_line(
+          out, {agent, source, pad_right("p95", kStatW), time_cell(a.preparation.p95_s * kMsPerS),
+                time_cell(a.feedback.p95_s * kMsPerS), time_cell(a.overall.p95_s * kMsPerS)});
+      append_line(
+          out, {agent, source, pad_right("max", kStatW), time_cell(a.preparation.max_s * kMsPerS),
+                time_cell(a.feedback.max_s * kMsPerS), time_cell(a.overall.max_s * kMsPerS)});
+      const control::PaperTableIIRow* paper =
+          with_paper ? control::find_paper_table_ii(a.agent) : nullptr;
+      if (paper != nullptr) {
+        append_line(out, {agent, pad_right(kPaper, kSourceW), pad_right("value", kStatW),
+                          time_cell(paper->preparation_ms), time_cell(paper->feedback_ms),
+                          time_cell(paper->overall_ms)});
+      }
+    }
+  }
+  if (!any_agent) out += "  (no agent timings)\n";
+  if (with_paper) out += "  paper (field): on the real vehicle's computer (Table II)\n";
+  return out;
+}
+
+}  // namespace hitch::app

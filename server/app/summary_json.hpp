@@ -1,0 +1,57 @@
+#pragma once
+/// \file
+/// Run summaries as JSON (the shape of issue 2, later served over HTTP unchanged) and as
+/// fixed-width terminal tables next to the paper's field figures (Tables I and II).
+///
+/// JSON shape (errors in metres, times in MILLISECONDS):
+/// ```
+/// {"controller": "centralized", "solver": "ipopt", "scenario": "wet-grass", "seed": 1,
+///  "samples": 1600,
+///  "errors_m": {"tractor": {"straight": {"mean": 0.0, "max": 0.0, "samples": 0},
+///                           "curved": {...}},
+///               "trailer": {"straight": {...}, "curved": {...}}},
+///  "timing_ms": [{"agent": "centralized", "samples": 1600,
+///                 "preparation": {"median": 0, "p95": 0, "max": 0},
+///                 "feedback": {...}, "overall": {...}}],
+///  "solver_failures": 0, "fallback_commands": 0, "bound_violations": 0}
+/// ```
+/// The "samples" inside errors_m and timing_ms and "fallback_commands" are additions to the
+/// issue's shape; summary_from_json() treats them as optional (0 when absent). Non-finite numbers
+/// are written as null and read back as NaN.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "hitch/control/metrics/metrics.hpp"
+
+namespace hitch::app {
+
+/// The summary object of one run. Times are converted from seconds to milliseconds.
+[[nodiscard]] nlohmann::json to_json(const control::RunSummary& summary);
+
+/// Inverse of to_json(). Throws std::invalid_argument naming the JSON path (e.g.
+/// "errors_m.tractor.curved.mean", "timing_ms[1].agent") of a missing or mistyped field or an
+/// unknown agent name. Times are converted from milliseconds back to seconds.
+[[nodiscard]] control::RunSummary summary_from_json(const nlohmann::json& json);
+
+/// {"runs": [to_json(run), ...]} in the given order (the `compare --json` output).
+[[nodiscard]] nlohmann::json compare_to_json(const std::vector<control::RunSummary>& runs);
+
+/// Inverse of compare_to_json(); throws std::invalid_argument naming the path (e.g.
+/// "runs[2].seed") of a missing or mistyped field.
+[[nodiscard]] std::vector<control::RunSummary> compare_from_json(const nlohmann::json& json);
+
+/// Table I as fixed-width text: one "simulated" row per run (mean / max Euclidean error in m,
+/// 3 decimals, straight and curved, tractor and trailer) and, when `with_paper`, the paper's
+/// "paper (field)" row (mean only) after the run of the same controller. Ends with a newline.
+[[nodiscard]] std::string format_table_i(const std::vector<control::RunSummary>& runs,
+                                         bool with_paper);
+
+/// Table II as fixed-width text: per agent of each run, "simulated" rows for median, p95 and max
+/// of preparation, feedback and overall times in ms and, when `with_paper`, the paper's single
+/// reported value labelled "paper (field)". Ends with a newline.
+[[nodiscard]] std::string format_table_ii(const std::vector<control::RunSummary>& runs,
+                                          bool with_paper);
+
+}  // namespace hitch::app

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per file. Output mentioning MPI_ABORT fails the test: Ipopt's MUMPS
+# prints it and exits with status 0 when it is used concurrently (see NOTES.md).
+function(hitch_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main hitch::warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES FAIL_REGULAR_EXPRESSION "MPI_ABORT" TIMEOUT 900)
+endfunction()
+
+add_subdirectory(control)
+add_subdirectory(app)

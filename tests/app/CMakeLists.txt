@@ -1,0 +1,7 @@
+hitch_add_test(test_summary_json test_summary_json.cpp)
+target_link_libraries(test_summary_json PRIVATE hitch_app_lib)
+
+hitch_add_test(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE hitch_app_lib)
+target_compile_definitions(test_cli PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
+add_dependencies(test_cli hitch)
