@@ -85,7 +85,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
     in.tractor_reference = &tractor_ref;
     in.trailer_reference = &trailer_ref;
     result.final_progress_m = tractor_ref.progress_m;
-    if (tractor_ref.progress_m - options.start_s_m >= distance_m - 1e-9) {
+    if (tractor_ref.progress_m >= distance_m - 1e-9) {  // progress counts from the start
       result.completed = true;
       break;
     }

@@ -294,8 +294,6 @@ void IpoptOptions::validate() const {
   require(std::isfinite(tolerance) && tolerance > 0.0, "ipopt.tolerance must be finite and > 0");
   require(std::isfinite(acceptable_tolerance) && acceptable_tolerance >= tolerance,
           "ipopt.acceptable_tolerance must be finite and >= ipopt.tolerance");
-  require(std::isfinite(max_cpu_time_s) && max_cpu_time_s > 0.0,
-          "ipopt.max_cpu_time_s must be finite and > 0");
   require(print_level >= 0 && print_level <= 12, "ipopt.print_level must be in [0, 12]");
 }
 
@@ -305,6 +303,7 @@ struct IpoptSolver::Impl {
   Ipopt::SmartPtr<ShootingTnlp> tnlp;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   OcpSolution start;  ///< Starting point of the current solve.
+  bool solved_once = false;
 };
 
 IpoptSolver::IpoptSolver(OcpDefinition definition, const IpoptOptions& options)
@@ -324,7 +323,18 @@ IpoptSolver::IpoptSolver(OcpDefinition definition, const IpoptOptions& options)
   o.SetIntegerValue("max_iter", options.max_iterations);
   o.SetNumericValue("tol", options.tolerance);
   o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
-  o.SetNumericValue("max_cpu_time", options.max_cpu_time_s);
+  // No CPU-time limit: in 3.11 ReOptimizeTNLP keeps the CPU clock of the first solve, so
+  // max_cpu_time would be a budget for the whole run, and every solve fails once it is spent
+  // (seen here after ~1100 samples). max_iter bounds each solve instead.
+  o.SetNumericValue("max_cpu_time", 1e9);
+  // Measured on the CeNMPC lap (docs/benchmarks.md): most of a solve is MUMPS overhead on a
+  // small KKT system, so skip iterative refinement, second-order corrections and MUMPS scaling.
+  // Feasibility and optimality are still checked to `tol` by Ipopt (and in the tests).
+  o.SetIntegerValue("min_refinement_steps", 0);
+  o.SetIntegerValue("max_refinement_steps", 0);
+  o.SetIntegerValue("max_soc", 0);
+  o.SetIntegerValue("mumps_scaling", 0);
+  o.SetIntegerValue("mumps_permuting_scaling", 0);
   o.SetStringValue("hessian_approximation", "exact");
   o.SetStringValue("linear_solver", "mumps");
   if (options.warm_start) {
@@ -373,11 +383,11 @@ SolveResult IpoptSolver::solve(const OcpData& data, OcpSolution& solution) noexc
     im.start.x.col(0) = data.x0;  // start from the current estimate
     std::lock_guard<std::mutex> lock(ipopt_mutex());
     im.tnlp->set_problem(&data, &im.start, warm);
-    // OptimizeTNLP every time, not ReOptimizeTNLP: in 3.11 a re-optimisation keeps the CPU-time
-    // clock of the first solve, so max_cpu_time becomes a budget for the whole run and every
-    // solve fails once it is spent (seen here after ~1100 samples).
+    // ReOptimizeTNLP after the first solve reuses the problem structure (same sparsity).
+    const Ipopt::SmartPtr<Ipopt::TNLP> problem(im.tnlp);
     const Ipopt::ApplicationReturnStatus st =
-        im.app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(im.tnlp));
+        im.solved_once ? im.app->ReOptimizeTNLP(problem) : im.app->OptimizeTNLP(problem);
+    im.solved_once = true;
     result.status = map_status(st);
     Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = im.app->Statistics();
     if (IsValid(stats)) result.iterations = stats->IterationCount();

@@ -37,8 +37,8 @@ struct HorizonReference {
   Eigen::VectorXd curvature_per_m;  ///< Signed path curvature at each point, 1/m (N + 1).
   PathProjection projection;        ///< Projection of the body's current position.
   /// Unwrapped arc length travelled since the last reset, m (counts laps on closed paths;
-  /// negative when the body moved backwards). 0 after the first update following reset();
-  /// measured from s_m after reset_at(s_m).
+  /// negative when the body moved backwards). 0 at the first update after reset() or
+  /// reset_at(s_m): after reset_at(s_m) it is the distance travelled from s_m.
   double progress_m = 0.0;
 };
 

@@ -22,8 +22,10 @@ struct IpoptOptions {
   int max_iterations = 100;
   double tolerance = 1e-8;             ///< Ipopt `tol`.
   double acceptable_tolerance = 1e-6;  ///< Ipopt `acceptable_tol`.
-  double max_cpu_time_s = 5.0;         ///< Ipopt `max_cpu_time` (3.11 has no wall-time limit).
-  HessianMode hessian = HessianMode::kExact;
+  /// Gauss-Newton by default: on the CeNMPC lap it takes about one more iteration per sample
+  /// than the exact Hessian but each iteration is cheaper, and the median solve is ~25% faster
+  /// (docs/benchmarks.md). Both reach the same optimum (tests).
+  HessianMode hessian = HessianMode::kGaussNewton;
   bool warm_start = true;  ///< Primal and dual warm start from the shifted previous solution.
   int print_level = 0;     ///< Ipopt `print_level` (0 = silent).
   /// Throws std::invalid_argument naming the field.
