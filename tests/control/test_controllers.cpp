@@ -1,1 +1,233 @@
+// The three NMPC structures on a straight reference: commands, reports, plan exchange,
+// fallback on failure, timing through an injected clock, configuration errors.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "hitch/control/controllers/nmpc_controllers.hpp"
+#include "hitch/control/path/path.hpp"
+
+namespace hitch::control {
+namespace {
+
+/// Each call advances 2 ms: a solve timed by two calls lasts exactly 2 ms.
+class FakeClock final : public Clock {
+ public:
+  double now_s() const noexcept override { return t_ += 0.002; }
+
+ private:
+  mutable double t_ = 0.0;
+};
+
+/// A straight path along +x and both bodies' references on it, the vehicle `offset_m` to the
+/// left (tractor at x = 0, trailer 2.4 m behind).
+struct StraightScene {
+  explicit StraightScene(double offset_m, int horizon = 30)
+      : path(std::make_shared<const Path>(PathBuilder(Pose2{-10.0, 0.0, 0.0}).line(200.0).build(false))),
+        tractor_tracker(path, HorizonReferenceOptions{}),
+        trailer_tracker(path, HorizonReferenceOptions{}),
+        tractor_ref(horizon),
+        trailer_ref(horizon) {
+    input.estimate << 0.0, offset_m, 0.0, -2.4, offset_m, 0.0;
+    update();
+  }
+  void update() {
+    tractor_tracker.update(input.estimate(kXt), input.estimate(kYt), input.estimate(kPsiT),
+                           tractor_ref);
+    trailer_tracker.update(input.estimate(kXi), input.estimate(kYi), input.estimate(kPsiI),
+                           trailer_ref);
+    input.tractor_reference = &tractor_ref;
+    input.trailer_reference = &trailer_ref;
+  }
+  std::shared_ptr<const Path> path;
+  BodyReferenceTracker tractor_tracker, trailer_tracker;
+  HorizonReference tractor_ref, trailer_ref;
+  ControllerInput input;
+};
+
+std::unique_ptr<Controller> make(ControllerStructure s, const Clock* clock = nullptr,
+                                 IpoptOptions ipopt = {}) {
+  ControllerOptions o;
+  o.structure = s;
+  o.ipopt = ipopt;
+  return make_controller(o, clock);
+}
+
+class EveryStructure : public ::testing::TestWithParam<ControllerStructure> {};
+
+TEST_P(EveryStructure, SteersBackTowardsThePathWithinBounds) {
+  FakeClock clock;
+  auto c = make(GetParam(), &clock);
+  StraightScene scene(0.5);
+  ControllerOutput out(c->horizon_steps());
+  c->step(scene.input, out);
+  const int expected_agents = GetParam() == ControllerStructure::kCentralized ? 1 : 2;
+  ASSERT_EQ(out.agents.count, expected_agents);
+  EXPECT_TRUE(out.all_converged);
+  for (int a = 0; a < out.agents.count; ++a) {
+    EXPECT_EQ(out.agents.items[a].status, SolveStatus::kConverged);
+    EXPECT_FALSE(out.agents.items[a].used_fallback);
+    EXPECT_DOUBLE_EQ(out.agents.items[a].feedback_s, 0.002);
+    EXPECT_DOUBLE_EQ(out.agents.items[a].preparation_s, 0.0);
+    EXPECT_DOUBLE_EQ(out.agents.items[a].overall_s, 0.002);
+  }
+  // 0.5 m left of the path heading +x: both steer right (negative) to come back.
+  EXPECT_LT(out.command.tractor_rad, 0.0);
+  EXPECT_GE(out.command.tractor_rad, -deg_to_rad(35.0));
+  EXPECT_LE(std::abs(out.command.trailer_rad), deg_to_rad(25.0));
+  // The predicted horizon starts at the estimate and ends closer to the path.
+  EXPECT_NEAR(out.predicted_tractor_m(1, 0), 0.5, 1e-9);
+  EXPECT_LT(std::abs(out.predicted_tractor_m(1, 30)), 0.5);
+  EXPECT_NEAR(out.predicted_trailer_m(0, 0), -2.4, 1e-9);
+}
+
+TEST_P(EveryStructure, OnThePathTheCommandIsStraight) {
+  auto c = make(GetParam());
+  StraightScene scene(0.0);
+  ControllerOutput out(c->horizon_steps());
+  c->step(scene.input, out);
+  EXPECT_NEAR(out.command.tractor_rad, 0.0, 1e-6);
+  EXPECT_NEAR(out.command.trailer_rad, 0.0, 1e-6);
+}
+
+TEST_P(EveryStructure, FailedSolveFallsBackToTheShiftedPlan) {
+  auto c = make(GetParam());
+  StraightScene scene(0.5);
+  ControllerOutput out(c->horizon_steps());
+  c->step(scene.input, out);
+  ASSERT_TRUE(out.all_converged);
+  const SteeringCommand first = out.command;
+  // A NaN estimate: the solver refuses, the shifted plan's next input is sent instead.
+  scene.input.estimate(kPsiT) = std::nan("");
+  c->step(scene.input, out);
+  EXPECT_FALSE(out.all_converged);
+  EXPECT_EQ(out.agents.items[0].status, SolveStatus::kInvalidInput);
+  EXPECT_TRUE(out.agents.items[0].used_fallback);
+  EXPECT_TRUE(std::isfinite(out.command.tractor_rad));
+  EXPECT_TRUE(std::isfinite(out.command.trailer_rad));
+  // The plan's second input is close to, but not exactly, the first one.
+  EXPECT_NEAR(out.command.tractor_rad, first.tractor_rad, 0.05);
+  EXPECT_NE(out.command.tractor_rad, first.tractor_rad);
+}
+
+TEST_P(EveryStructure, IterationLimitIsReportedAndTheMeasuredAngleIsHeld) {
+  IpoptOptions tiny;
+  tiny.max_iterations = 1;
+  tiny.warm_start = false;
+  auto c = make(GetParam(), nullptr, tiny);
+  StraightScene scene(1.0);
+  scene.input.measured_steer_rad << 0.05, -0.02;
+  ControllerOutput out(c->horizon_steps());
+  c->step(scene.input, out);
+  EXPECT_FALSE(out.all_converged);
+  EXPECT_EQ(out.agents.items[0].status, SolveStatus::kMaxIterations);
+  EXPECT_TRUE(out.agents.items[0].used_fallback);
+  // No plan yet: hold the measured steering angles.
+  EXPECT_DOUBLE_EQ(out.command.tractor_rad, 0.05);
+  EXPECT_DOUBLE_EQ(out.command.trailer_rad, -0.02);
+}
+
+TEST_P(EveryStructure, MissingReferencesHoldTheMeasuredAngles) {
+  auto c = make(GetParam());
+  ControllerInput in;
+  in.measured_steer_rad << 2.0, std::nan("");  // out of bounds and NaN
+  ControllerOutput out(c->horizon_steps());
+  c->step(in, out);
+  EXPECT_EQ(out.agents.count, 0);
+  EXPECT_DOUBLE_EQ(out.command.tractor_rad, deg_to_rad(35.0));
+  EXPECT_DOUBLE_EQ(out.command.trailer_rad, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
+                         ::testing::Values(ControllerStructure::kCentralized,
+                                           ControllerStructure::kDecentralized,
+                                           ControllerStructure::kDistributed),
+                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
+
+TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {
+  ControllerOptions o;
+  o.structure = ControllerStructure::kDistributed;
+  DistributedController c(o.horizon, o.weights, o.limits,
+                          [](const OcpDefinition& d) {
+                            return std::make_unique<IpoptSolver>(d, IpoptOptions{});
+                          },
+                          nullptr);
+  StraightScene scene(0.5);
+  scene.input.measured_steer_rad << 0.01, -0.03;
+  ControllerOutput out(c.horizon_steps());
+  c.step(scene.input, out);
+  // First sample: no plans yet, so each assumes the other holds its measured angle.
+  EXPECT_TRUE((c.tractor_agent().data().stage_params.array() == -0.03).all());
+  EXPECT_TRUE((c.trailer_agent().data().stage_params.array() == 0.01).all());
+  const Eigen::MatrixXd tractor_plan = c.tractor_agent().plan().u;
+  const Eigen::MatrixXd trailer_plan = c.trailer_agent().plan().u;
+
+  scene.input.estimate(kXt) += 0.1;
+  scene.input.estimate(kXi) += 0.1;
+  scene.update();
+  c.step(scene.input, out);
+  const Eigen::MatrixXd& p_tractor = c.trailer_agent().data().stage_params;  // delta_t*
+  const Eigen::MatrixXd& p_trailer = c.tractor_agent().data().stage_params;  // delta_i*
+  for (int k = 0; k < 29; ++k) {
+    EXPECT_DOUBLE_EQ(p_tractor(0, k), tractor_plan(0, k + 1));
+    EXPECT_DOUBLE_EQ(p_trailer(0, k), trailer_plan(0, k + 1));
+  }
+  EXPECT_DOUBLE_EQ(p_tractor(0, 29), tractor_plan(0, 29));
+  EXPECT_DOUBLE_EQ(p_trailer(0, 29), trailer_plan(0, 29));
+  // The trailer agent carries the tractor yaw as its 4th state.
+  EXPECT_DOUBLE_EQ(c.trailer_agent().data().x0(3), scene.input.estimate(kPsiT));
+}
+
+TEST(DecentralizedController, TrailerHoldsTheTractorYawEstimate) {
+  ControllerOptions o;
+  o.structure = ControllerStructure::kDecentralized;
+  DecentralizedController c(o.horizon, o.weights, o.limits,
+                            [](const OcpDefinition& d) {
+                              return std::make_unique<IpoptSolver>(d, IpoptOptions{});
+                            },
+                            nullptr);
+  StraightScene scene(0.2);
+  scene.input.estimate(kPsiT) = 0.07;
+  ControllerOutput out(c.horizon_steps());
+  c.step(scene.input, out);
+  EXPECT_TRUE((c.trailer_agent().data().stage_params.array() == 0.07).all());
+  EXPECT_EQ(c.tractor_agent().data().x0.size(), 3);
+}
+
+TEST(ControllerFactory, NamesAndValidation) {
+  EXPECT_EQ(parse_controller_structure("distributed"), ControllerStructure::kDistributed);
+  EXPECT_FALSE(parse_controller_structure("central").has_value());
+  EXPECT_EQ(to_string(ControllerStructure::kDecentralized), "decentralized");
+  EXPECT_EQ(parse_solver_kind("ipopt"), SolverKind::kIpopt);
+  EXPECT_FALSE(parse_solver_kind("acado").has_value());
+
+  auto message = [](ControllerOptions o) {
+    try {
+      make_controller(o, nullptr);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ControllerOptions o;
+  o.horizon.dt_s = 0.0;
+  EXPECT_NE(message(o).find("dt_s"), std::string::npos);
+  o = ControllerOptions{};
+  o.horizon.horizon_steps = 0;
+  EXPECT_NE(message(o).find("horizon_steps"), std::string::npos);
+  o = ControllerOptions{};
+  o.weights.tractor_q[0] = std::nan("");
+  EXPECT_NE(message(o).find("tractor_q"), std::string::npos);
+  o = ControllerOptions{};
+  o.limits.trailer_max_rad = -1.0;
+  EXPECT_NE(message(o).find("trailer_max_rad"), std::string::npos);
+  o = ControllerOptions{};
+  o.ipopt.max_iterations = 0;
+  EXPECT_NE(message(o).find("max_iterations"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hitch::control

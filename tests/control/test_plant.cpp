@@ -156,7 +156,7 @@ TEST(ScenarioTest, NamedScenariosAreValidAndDocumentedNumbersHold) {
   EXPECT_EQ(wet.slip.initial.mu, 0.90);
   EXPECT_EQ(wet.slip.reversion_time_s, 20.0);
   EXPECT_EQ(wet.slip.sigma_per_sqrt_s, 0.01);
-  EXPECT_EQ(wet.bump_yaw_rate_sigma_radps, 0.02);
+  EXPECT_EQ(wet.bump_yaw_rate_sigma_radps, 0.01);
   EXPECT_EQ(wet.bump_correlation_time_s, 0.5);
   EXPECT_EQ(wet.gnss_sigma_m, 0.02);
   EXPECT_DOUBLE_EQ(wet.yaw_sigma_rad, deg_to_rad(1.0));
@@ -594,9 +594,9 @@ TEST(PlantProcessTest, WetGrassSlipDriftsButStaysInBounds) {
     for (double p : *series) max_dev = std::max(max_dev, std::abs(p - mean));
     EXPECT_GT(max_dev, 0.03);
   }
-  // Bumps: stationary std 0.02 rad/s, 4000 correlation times.
-  EXPECT_NEAR(stats(bump_t).std, 0.02, 0.002);
-  EXPECT_NEAR(stats(bump_i).std, 0.02, 0.002);
+  // Bumps: stationary std 0.01 rad/s, 4000 correlation times.
+  EXPECT_NEAR(stats(bump_t).std, 0.01, 0.001);
+  EXPECT_NEAR(stats(bump_i).std, 0.01, 0.001);
   EXPECT_NEAR(stats(bump_t).mean, 0.0, 0.002);
 }
 

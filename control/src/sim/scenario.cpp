@@ -75,7 +75,7 @@ ScenarioOptions make_wet_grass() {
   s.slip.initial = s.slip.mean;
   s.slip.reversion_time_s = 20.0;
   s.slip.sigma_per_sqrt_s = 0.01;
-  s.bump_yaw_rate_sigma_radps = 0.02;
+  s.bump_yaw_rate_sigma_radps = 0.01;
   s.bump_correlation_time_s = 0.5;
   s.gnss_sigma_m = 0.02;
   s.yaw_sigma_rad = deg_to_rad(1.0);

@@ -20,6 +20,7 @@ class Agent {
   const OcpDefinition& definition() const noexcept { return definition_; }
   /// The data the coordinator fills before solve().
   OcpData& data() noexcept { return data_; }
+  const OcpData& data() const noexcept { return data_; }
   /// The current plan: after solve() the new solution, or the shifted previous plan when the
   /// solve failed. plan().valid is false until a first solve succeeds.
   const OcpSolution& plan() const noexcept { return plan_; }

@@ -28,6 +28,8 @@ class CentralizedController final : public Controller {
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
   void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  /// Read access for inspection and tests.
+  const Agent& agent() const noexcept { return agent_; }
 
  private:
   HorizonOptions horizon_;
@@ -49,6 +51,9 @@ class DecentralizedController final : public Controller {
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
   void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  /// Read access for inspection and tests.
+  const Agent& tractor_agent() const noexcept { return tractor_; }
+  const Agent& trailer_agent() const noexcept { return trailer_; }
 
  private:
   HorizonOptions horizon_;
@@ -72,6 +77,9 @@ class DistributedController final : public Controller {
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
   void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  /// Read access for inspection and tests.
+  const Agent& tractor_agent() const noexcept { return tractor_; }
+  const Agent& trailer_agent() const noexcept { return trailer_; }
 
  private:
   HorizonOptions horizon_;
