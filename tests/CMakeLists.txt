@@ -12,3 +12,7 @@ endfunction()
 
 add_subdirectory(control)
 add_subdirectory(app)
+
+# control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
+add_test(NAME architecture.control_has_no_io_dependencies
+         COMMAND sh -c "! grep -rnE '#include <(boost/|sqlite3|linux/can|sys/socket|thread>|chrono>|fstream>|iostream>)' '${PROJECT_SOURCE_DIR}/control'")

@@ -202,6 +202,21 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--solver", a.solver, "OCP solver backend: " + join(solver_names()))
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--hessian", a.hessian, "Ipopt Hessian: gauss-newton, exact")
+      ->capture_default_str()
+      ->type_name("NAME");
+  cmd.add_option_function<double>(
+         "--bump-sigma",
+         [&a](double v) {
+           a.bump_sigma_radps = v;
+           a.bump_sigma_set = true;
+         },
+         "Override the scenario's bump yaw-rate std, rad/s (>= 0)")
+      ->type_name("RADPS");
+  cmd.add_option("--rho-trailer", a.rho_trailer,
+                 "rho_2: weight of the trailer's cost in the cooperative tractor agent, > 0")
+      ->capture_default_str()
+      ->type_name("X");
 }
 
 }  // namespace
@@ -230,7 +245,18 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
   if (!std::isfinite(args.dt_s) || args.dt_s <= 0.0) {
     throw std::invalid_argument("--dt must be finite and > 0 (got " + num(args.dt_s) + ")");
   }
+  if (args.hessian == "gauss-newton") {
+    o.controller.ipopt.hessian = control::HessianMode::kGaussNewton;
+  } else if (args.hessian == "exact") {
+    o.controller.ipopt.hessian = control::HessianMode::kExact;
+  } else {
+    unknown("--hessian", "Hessian mode", args.hessian, {"gauss-newton", "exact"});
+  }
   o.scenario = control::scenario_by_name(args.scenario);
+  if (args.bump_sigma_set) {
+    o.scenario.bump_yaw_rate_sigma_radps = args.bump_sigma_radps;  // validate() checks it
+  }
+  o.controller.weights.rho_trailer = args.rho_trailer;
   o.seed = args.seed;
   o.laps = args.laps;
   o.controller.solver = *solver;

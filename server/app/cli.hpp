@@ -30,6 +30,12 @@ struct RunArgs {
   int horizon_steps = control::HorizonOptions{}.horizon_steps;  ///< --horizon: N >= 1.
   double dt_s = control::HorizonOptions{}.dt_s;                 ///< --dt: sample time Ts, s; > 0.
   std::string solver = "ipopt";                                 ///< --solver: "ipopt".
+  std::string hessian = "gauss-newton";  ///< --hessian: Ipopt's Hessian, or "exact".
+  /// --bump-sigma: overrides the scenario's bump yaw-rate std, rad/s, when bump_sigma_set.
+  double bump_sigma_radps = 0.0;
+  bool bump_sigma_set = false;
+  /// --rho-trailer: rho_2 of the cooperative distributed tractor (eq. 28), > 0.
+  double rho_trailer = control::NmpcWeights{}.rho_trailer;
   std::string json_path;  ///< --json: summary output file; empty = none.
   std::string csv_path;   ///< --csv: per-sample output file (sim only); empty = none.
 };

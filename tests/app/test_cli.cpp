@@ -206,6 +206,9 @@ struct BadArgs {
   bool ours;  ///< Our validation (exit 2, "hitch: error:") rather than a CLI11 parse error.
 };
 
+/// gtest prints parameters in test names and failures: say the case name, not the bytes.
+void PrintTo(const BadArgs& b, std::ostream* os) { *os << b.name; }
+
 class CliBadArgsTest : public CliTest, public ::testing::WithParamInterface<BadArgs> {};
 
 TEST_P(CliBadArgsTest, FailsWithAMessageNamingTheOption) {
@@ -269,6 +272,11 @@ INSTANTIATE_TEST_SUITE_P(
                 {"compare", "--scenario", "ideal", "--json", "@DIR@no/such/dir/c.json"},
                 {"--json", "no/such/dir/c.json"},
                 true},
+        BadArgs{"UnknownHessian", sim_with({"--hessian", "newton"}), {"--hessian", "'newton'"},
+                true},
+        BadArgs{"NegativeBumpSigma", sim_with({"--bump-sigma", "-1"}),
+                {"bump_yaw_rate_sigma_radps"}, true},
+        BadArgs{"ZeroRhoTrailer", sim_with({"--rho-trailer", "0"}), {"rho_trailer"}, true},
         BadArgs{"NegativeSeed", sim_with({"--seed", "-3"}), {"--seed", "-3"}, false},
         BadArgs{"LapsNotANumber", sim_with({"--laps", "abc"}), {"--laps", "abc"}, false},
         BadArgs{"MissingController", {"sim", "--scenario", "ideal"}, {"--controller"}, false},

@@ -26,6 +26,11 @@ struct LapCase {
   double max_m;  ///< bound on every maximum
 };
 
+/// Readable parameter in ctest's test names.
+void PrintTo(const LapCase& c, std::ostream* os) {
+  *os << to_string(c.structure) << " on " << c.scenario;
+}
+
 class Lap : public ::testing::TestWithParam<LapCase> {};
 
 TEST_P(Lap, CompletesWithBoundedErrorsAndNoBoundViolation) {
