@@ -16,3 +16,12 @@ add_subdirectory(app)
 # control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
 add_test(NAME architecture.control_has_no_io_dependencies
          COMMAND sh -c "! grep -rnE '#include <(boost/|sqlite3|linux/can|sys/socket|thread>|chrono>|fstream>|iostream>)' '${PROJECT_SOURCE_DIR}/control'")
+
+# Sources follow .clang-format (Google, 100 columns). clang-format ships on the development and
+# CI machines; where it is missing the check is not registered.
+find_program(CLANG_FORMAT_EXE clang-format)
+if(CLANG_FORMAT_EXE)
+  add_test(NAME style.clang_format
+           COMMAND sh -c "git ls-files '*.cpp' '*.hpp' | xargs '${CLANG_FORMAT_EXE}' --dry-run -Werror"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

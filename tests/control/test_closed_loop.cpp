@@ -69,8 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
                       LapCase{ControllerStructure::kDecentralized, "wet-grass", 0.04, 0.09, 0.30},
                       LapCase{ControllerStructure::kDistributed, "wet-grass", 0.045, 0.11, 0.35}),
     [](const auto& param_info) {
-      std::string name = std::string(to_string(param_info.param.structure)) + "_" +
-                         param_info.param.scenario;
+      std::string name =
+          std::string(to_string(param_info.param.structure)) + "_" + param_info.param.scenario;
       for (char& ch : name) {
         if (ch == '-') ch = '_';
       }

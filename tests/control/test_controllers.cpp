@@ -26,7 +26,8 @@ class FakeClock final : public Clock {
 /// left (tractor at x = 0, trailer 2.4 m behind).
 struct StraightScene {
   explicit StraightScene(double offset_m, int horizon = 30)
-      : path(std::make_shared<const Path>(PathBuilder(Pose2{-10.0, 0.0, 0.0}).line(200.0).build(false))),
+      : path(std::make_shared<const Path>(
+            PathBuilder(Pose2{-10.0, 0.0, 0.0}).line(200.0).build(false))),
         tractor_tracker(path, HorizonReferenceOptions{}),
         trailer_tracker(path, HorizonReferenceOptions{}),
         tractor_ref(horizon),
@@ -47,6 +48,10 @@ struct StraightScene {
   HorizonReference tractor_ref, trailer_ref;
   ControllerInput input;
 };
+
+SolverFactory ipopt_solvers() {
+  return [](const OcpDefinition& d) { return std::make_unique<IpoptSolver>(d, IpoptOptions{}); };
+}
 
 std::unique_ptr<Controller> make(ControllerStructure s, const Clock* clock = nullptr,
                                  IpoptOptions ipopt = {}) {
@@ -145,16 +150,14 @@ INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
                          ::testing::Values(ControllerStructure::kCentralized,
                                            ControllerStructure::kDecentralized,
                                            ControllerStructure::kDistributed),
-                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
 
 TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDistributed;
-  DistributedController c(o.horizon, o.weights, o.limits,
-                          [](const OcpDefinition& d) {
-                            return std::make_unique<IpoptSolver>(d, IpoptOptions{});
-                          },
-                          nullptr);
+  DistributedController c(o.horizon, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.5);
   scene.input.measured_steer_rad << 0.01, -0.03;
   ControllerOutput out(c.horizon_steps());
@@ -184,11 +187,7 @@ TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSamp
 TEST(DecentralizedController, TrailerHoldsTheTractorYawEstimate) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDecentralized;
-  DecentralizedController c(o.horizon, o.weights, o.limits,
-                            [](const OcpDefinition& d) {
-                              return std::make_unique<IpoptSolver>(d, IpoptOptions{});
-                            },
-                            nullptr);
+  DecentralizedController c(o.horizon, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.2);
   scene.input.estimate(kPsiT) = 0.07;
   ControllerOutput out(c.horizon_steps());

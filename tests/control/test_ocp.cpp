@@ -50,8 +50,8 @@ TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
   const OcpDefinition ct = make_distributed_tractor_ocp(h, rho, l);
   EXPECT_EQ(ct.nx(), 6);
   EXPECT_EQ(ct.nu(), 1);
-  EXPECT_DOUBLE_EQ(ct.state_weight(0), 1.0);   // rho_1 Q_1
-  EXPECT_DOUBLE_EQ(ct.state_weight(3), 0.5);   // rho_2 Q_2
+  EXPECT_DOUBLE_EQ(ct.state_weight(0), 1.0);  // rho_1 Q_1
+  EXPECT_DOUBLE_EQ(ct.state_weight(3), 0.5);  // rho_2 Q_2
   EXPECT_DOUBLE_EQ(ct.terminal_weight(4), 5.0);
   const OcpDefinition it = make_distributed_trailer_ocp(h, w, l);
   EXPECT_EQ(it.nx(), 4);

@@ -4,10 +4,10 @@
 
 namespace hitch::control {
 
-Agent::Agent(AgentId id, OcpDefinition definition, std::unique_ptr<OcpSolver> solver)
+Agent::Agent(AgentId id, OcpDefinition definition, const SolverFactory& solvers)
     : id_(id),
       definition_(std::move(definition)),
-      solver_(std::move(solver)),
+      solver_(solvers(definition_)),
       data_(OcpData::allocate(definition_)),
       plan_(OcpSolution::allocate(definition_)) {}
 

@@ -10,8 +10,7 @@ CentralizedController::CentralizedController(const HorizonOptions& horizon,
     : horizon_(horizon),
       limits_(limits),
       clock_(clock),
-      agent_(AgentId::kCentralized, make_centralized_ocp(horizon, weights, limits),
-             solvers(make_centralized_ocp(horizon, weights, limits))) {}
+      agent_(AgentId::kCentralized, make_centralized_ocp(horizon, weights, limits), solvers) {}
 
 void CentralizedController::reset() noexcept { agent_.reset(); }
 

@@ -8,17 +8,20 @@ namespace hitch::control {
 
 std::string_view to_string(ControllerStructure s) noexcept {
   switch (s) {
-    case ControllerStructure::kCentralized: return "centralized";
-    case ControllerStructure::kDecentralized: return "decentralized";
-    case ControllerStructure::kDistributed: return "distributed";
+    case ControllerStructure::kCentralized:
+      return "centralized";
+    case ControllerStructure::kDecentralized:
+      return "decentralized";
+    case ControllerStructure::kDistributed:
+      return "distributed";
   }
   return "unknown";
 }
 
 std::optional<ControllerStructure> parse_controller_structure(std::string_view name) noexcept {
-  for (ControllerStructure s : {ControllerStructure::kCentralized,
-                                ControllerStructure::kDecentralized,
-                                ControllerStructure::kDistributed}) {
+  for (ControllerStructure s :
+       {ControllerStructure::kCentralized, ControllerStructure::kDecentralized,
+        ControllerStructure::kDistributed}) {
     if (name == to_string(s)) return s;
   }
   return std::nullopt;
@@ -26,7 +29,8 @@ std::optional<ControllerStructure> parse_controller_structure(std::string_view n
 
 std::string_view to_string(SolverKind k) noexcept {
   switch (k) {
-    case SolverKind::kIpopt: return "ipopt";
+    case SolverKind::kIpopt:
+      return "ipopt";
   }
   return "unknown";
 }
@@ -68,8 +72,7 @@ void ControllerOptions::validate() const {
   ipopt.validate();
 }
 
-std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
-                                            const Clock* clock) {
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock) {
   options.validate();
   const IpoptOptions ipopt = options.ipopt;
   const SolverFactory solvers = [ipopt](const OcpDefinition& def) -> std::unique_ptr<OcpSolver> {

@@ -6,17 +6,14 @@ namespace hitch::control {
 DecentralizedController::DecentralizedController(const HorizonOptions& horizon,
                                                  const NmpcWeights& weights,
                                                  const SteeringLimits& limits,
-                                                 const SolverFactory& solvers,
-                                                 const Clock* clock)
+                                                 const SolverFactory& solvers, const Clock* clock)
     : horizon_(horizon),
       limits_(limits),
       clock_(clock),
       tractor_(AgentId::kDecentralizedTractor,
-               make_decentralized_tractor_ocp(horizon, weights, limits),
-               solvers(make_decentralized_tractor_ocp(horizon, weights, limits))),
+               make_decentralized_tractor_ocp(horizon, weights, limits), solvers),
       trailer_(AgentId::kDecentralizedTrailer,
-               make_decentralized_trailer_ocp(horizon, weights, limits),
-               solvers(make_decentralized_trailer_ocp(horizon, weights, limits))) {}
+               make_decentralized_trailer_ocp(horizon, weights, limits), solvers) {}
 
 void DecentralizedController::reset() noexcept {
   tractor_.reset();

@@ -11,9 +11,9 @@ DistributedController::DistributedController(const HorizonOptions& horizon,
       limits_(limits),
       clock_(clock),
       tractor_(AgentId::kDistributedTractor, make_distributed_tractor_ocp(horizon, weights, limits),
-               solvers(make_distributed_tractor_ocp(horizon, weights, limits))),
+               solvers),
       trailer_(AgentId::kDistributedTrailer, make_distributed_trailer_ocp(horizon, weights, limits),
-               solvers(make_distributed_trailer_ocp(horizon, weights, limits))) {}
+               solvers) {}
 
 void DistributedController::reset() noexcept {
   tractor_.reset();

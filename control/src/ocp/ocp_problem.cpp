@@ -39,9 +39,8 @@ class Rk4OcpModel final : public OcpModel {
     Eigen::Map<typename I::StateJac>{a} = aa;
     Eigen::Map<typename I::InputJac>{b} = bb;
   }
-  void weighted_hessian(const double* x, const double* u, const double* p,
-                        const ModelParameters& m, const double* lambda,
-                        double* hess) const noexcept override {
+  void weighted_hessian(const double* x, const double* u, const double* p, const ModelParameters& m,
+                        const double* lambda, double* hess) const noexcept override {
     typename I::Hessian h;
     I::weighted_hessian(Eigen::Map<const typename I::StateVec>(x),
                         Eigen::Map<const typename I::InputVec>(u), params(p), m, dt_s_, substeps_,
@@ -63,9 +62,7 @@ void require(bool ok, const char* prefix, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string(prefix) + "." + field + " " + what);
 }
 
-bool finite_nonneg(const Eigen::VectorXd& v) {
-  return v.allFinite() && (v.array() >= 0.0).all();
-}
+bool finite_nonneg(const Eigen::VectorXd& v) { return v.allFinite() && (v.array() >= 0.0).all(); }
 
 }  // namespace
 
@@ -91,9 +88,9 @@ void OcpDefinition::validate(const char* prefix) const {
           "must have one finite value >= 0 per state");
   require(terminal_weight.size() == nx() && finite_nonneg(terminal_weight), prefix,
           "terminal_weight", "must have one finite value >= 0 per state");
-  require(input_weight.size() == nu() && input_weight.allFinite() &&
-              (input_weight.array() > 0.0).all(),
-          prefix, "input_weight", "must have one finite value > 0 per input");
+  require(
+      input_weight.size() == nu() && input_weight.allFinite() && (input_weight.array() > 0.0).all(),
+      prefix, "input_weight", "must have one finite value > 0 per input");
   require(input_min.size() == nu() && input_max.size() == nu() && input_min.allFinite() &&
               input_max.allFinite() && (input_min.array() < input_max.array()).all(),
           prefix, "input_min/input_max", "must be finite with input_min < input_max");

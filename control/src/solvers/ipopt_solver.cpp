@@ -192,8 +192,8 @@ class ShootingTnlp final : public Ipopt::TNLP {
     for (int i = 0; i < nx_; ++i) values[e++] = 1.0;
     for (int k = 0; k < n_stages_; ++k) {
       def_.model->step_with_jacobians(z + x_offset(k), z + u_offset(k),
-                                      data_->stage_params.col(k).data(), data_->model,
-                                      xn_.data(), a_.data(), b_.data());
+                                      data_->stage_params.col(k).data(), data_->model, xn_.data(),
+                                      a_.data(), b_.data());
       for (int i = 0; i < nx_; ++i) {
         for (int c = 0; c < nx_; ++c) values[e++] = -a_[c * nx_ + i];
         for (int c = 0; c < nu_; ++c) values[e++] = -b_[c * nx_ + i];
@@ -204,8 +204,8 @@ class ShootingTnlp final : public Ipopt::TNLP {
   }
 
   bool eval_h(Index /*n*/, const Number* z, bool /*new_x*/, Number obj_factor, Index /*m*/,
-              const Number* lambda, bool /*new_lambda*/, Index /*nele*/, Index* i_row,
-              Index* j_col, Number* values) override {
+              const Number* lambda, bool /*new_lambda*/, Index /*nele*/, Index* i_row, Index* j_col,
+              Number* values) override {
     Index e = 0;
     if (values == nullptr) {
       for (int k = 0; k < n_stages_; ++k) {
@@ -234,8 +234,7 @@ class ShootingTnlp final : public Ipopt::TNLP {
         for (int c = 0; c <= r; ++c, ++e) {
           double v = exact ? -h_[c * nz_ + r] : 0.0;
           if (r == c) {
-            v += obj_factor * 2.0 *
-                 (r < nx_ ? def_.state_weight(r) : def_.input_weight(r - nx_));
+            v += obj_factor * 2.0 * (r < nx_ ? def_.state_weight(r) : def_.input_weight(r - nx_));
           }
           values[e] = v;
         }
@@ -274,12 +273,17 @@ class ShootingTnlp final : public Ipopt::TNLP {
 
 SolveStatus map_status(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::kConverged;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
+    case Ipopt::Solve_Succeeded:
+      return SolveStatus::kConverged;
+    case Ipopt::Solved_To_Acceptable_Level:
+      return SolveStatus::kAcceptable;
     case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxIterations;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
-    default: return SolveStatus::kNumericalFailure;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return SolveStatus::kMaxIterations;
+    case Ipopt::Infeasible_Problem_Detected:
+      return SolveStatus::kInfeasible;
+    default:
+      return SolveStatus::kNumericalFailure;
   }
 }
 

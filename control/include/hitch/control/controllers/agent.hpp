@@ -3,6 +3,7 @@
 /// One NMPC agent: an OCP definition, a solver backend, its per-sample data and its plan.
 /// The three structures are coordinators that compose agents (not subclasses of each other).
 
+#include <functional>
 #include <memory>
 
 #include "hitch/control/controllers/agent_report.hpp"
@@ -11,10 +12,13 @@
 
 namespace hitch::control {
 
+/// Builds the solver backend of one agent from its OCP definition.
+using SolverFactory = std::function<std::unique_ptr<OcpSolver>(const OcpDefinition&)>;
+
 class Agent {
  public:
-  /// `solver` must have been built for `definition`.
-  Agent(AgentId id, OcpDefinition definition, std::unique_ptr<OcpSolver> solver);
+  /// Builds the agent's solver with `solvers` for `definition`.
+  Agent(AgentId id, OcpDefinition definition, const SolverFactory& solvers);
 
   AgentId id() const noexcept { return id_; }
   const OcpDefinition& definition() const noexcept { return definition_; }

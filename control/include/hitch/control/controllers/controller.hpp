@@ -23,8 +23,8 @@ std::optional<ControllerStructure> parse_controller_structure(std::string_view n
 
 /// Inputs of one control sample. The references must have the controller's horizon length.
 struct ControllerInput {
-  State estimate = State::Zero();      ///< x_hat = (x_t, y_t, psi_t, x_i, y_i, psi_i)
-  SlipParameters slip;                 ///< Current estimate of mu, kappa, eta.
+  State estimate = State::Zero();            ///< x_hat = (x_t, y_t, psi_t, x_i, y_i, psi_i)
+  SlipParameters slip;                       ///< Current estimate of mu, kappa, eta.
   Input measured_steer_rad = Input::Zero();  ///< u_r: the last measured steering angles.
   const HorizonReference* tractor_reference = nullptr;
   const HorizonReference* trailer_reference = nullptr;

@@ -13,9 +13,6 @@
 
 namespace hitch::control {
 
-/// Builds the solver backend of one agent from its OCP definition.
-using SolverFactory = std::function<std::unique_ptr<OcpSolver>(const OcpDefinition&)>;
-
 /// CeNMPC (paper III-A): one OCP on the full model, both inputs.
 class CentralizedController final : public Controller {
  public:
@@ -108,7 +105,6 @@ struct ControllerOptions {
 
 /// Builds the controller (validates first). `clock` may be null (times are then 0) and must
 /// outlive the controller.
-std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
-                                            const Clock* clock);
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock);
 
 }  // namespace hitch::control

@@ -48,12 +48,12 @@ std::shared_ptr<const OcpModel> make_rk4_model(double dt_s, int substeps);
 /// Constant definition of one agent's OCP. Validated once by validate().
 struct OcpDefinition {
   std::shared_ptr<const OcpModel> model;
-  int horizon_steps = 30;          ///< N
-  Eigen::VectorXd state_weight;    ///< diag(Q), nx, >= 0
-  Eigen::VectorXd input_weight;    ///< diag(R), nu, > 0
-  Eigen::VectorXd terminal_weight; ///< diag(S), nx, >= 0
-  Eigen::VectorXd input_min;       ///< nu, rad
-  Eigen::VectorXd input_max;       ///< nu, rad
+  int horizon_steps = 30;           ///< N
+  Eigen::VectorXd state_weight;     ///< diag(Q), nx, >= 0
+  Eigen::VectorXd input_weight;     ///< diag(R), nu, > 0
+  Eigen::VectorXd terminal_weight;  ///< diag(S), nx, >= 0
+  Eigen::VectorXd input_min;        ///< nu, rad
+  Eigen::VectorXd input_max;        ///< nu, rad
 
   int nx() const noexcept { return model->state_dim(); }
   int nu() const noexcept { return model->input_dim(); }
