@@ -6,6 +6,7 @@ include(GoogleTest)
 function(hitch_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main hitch::warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES FAIL_REGULAR_EXPRESSION "MPI_ABORT" TIMEOUT 900)
 endfunction()

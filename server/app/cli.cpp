@@ -36,8 +36,7 @@ constexpr std::array<ControllerStructure, 3> kCompareOrder{ControllerStructure::
 
 std::vector<std::string> controller_names() {
   std::vector<std::string> names;
-  for (const auto s : {ControllerStructure::kCentralized, ControllerStructure::kDecentralized,
-                       ControllerStructure::kDistributed}) {
+  for (const auto s : control::kControllerStructures) {
     names.emplace_back(control::to_string(s));
   }
   return names;

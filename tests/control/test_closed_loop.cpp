@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hitch/control/sim/closed_loop.hpp"
+#include "support/invalid_argument.hpp"
 
 namespace hitch::control {
 namespace {
@@ -128,13 +129,8 @@ TEST(ClosedLoop, ForcedSolverFailuresAreCountedAndTheLoopCarriesOn) {
 }
 
 TEST(ClosedLoop, BadOptionsAreRejectedNamingTheField) {
-  auto message = [](ClosedLoopOptions o) {
-    try {
-      run_closed_loop(o, nullptr);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+  auto message = [](const ClosedLoopOptions& o) {
+    return testing::invalid_argument_message([&] { run_closed_loop(o, nullptr); });
   };
   ClosedLoopOptions o = short_wet_grass(1);
   o.laps = 0.0;

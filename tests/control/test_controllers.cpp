@@ -9,6 +9,7 @@
 
 #include "hitch/control/controllers/nmpc_controllers.hpp"
 #include "hitch/control/path/path.hpp"
+#include "support/invalid_argument.hpp"
 
 namespace hitch::control {
 namespace {
@@ -203,13 +204,8 @@ TEST(ControllerFactory, NamesAndValidation) {
   EXPECT_EQ(parse_solver_kind("ipopt"), SolverKind::kIpopt);
   EXPECT_FALSE(parse_solver_kind("acado").has_value());
 
-  auto message = [](ControllerOptions o) {
-    try {
-      make_controller(o, nullptr);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+  auto message = [](const ControllerOptions& o) {
+    return testing::invalid_argument_message([&] { make_controller(o, nullptr); });
   };
   ControllerOptions o;
   o.horizon.dt_s = 0.0;

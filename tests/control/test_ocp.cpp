@@ -6,19 +6,12 @@
 #include <string>
 
 #include "hitch/control/ocp/agent_ocps.hpp"
+#include "support/invalid_argument.hpp"
 
 namespace hitch::control {
 namespace {
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using hitch::testing::invalid_argument_message;
 
 TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
   const HorizonOptions h;
@@ -61,26 +54,29 @@ TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
 TEST(AgentOcps, BadConfigurationNamesTheField) {
   HorizonOptions h;
   h.dt_s = 0.0;
-  EXPECT_NE(error_of([&] { make_centralized_ocp(h, {}, {}); }).find("dt_s"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { make_centralized_ocp(h, {}, {}); }).find("dt_s"),
+            std::string::npos);
   h.dt_s = -0.1;
-  EXPECT_NE(error_of([&] { h.validate(); }).find("dt_s"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { h.validate(); }).find("dt_s"), std::string::npos);
   h = HorizonOptions{};
   h.horizon_steps = 0;
-  EXPECT_NE(error_of([&] { make_centralized_ocp(h, {}, {}); }).find("horizon_steps"),
-            std::string::npos);
+  EXPECT_NE(
+      invalid_argument_message([&] { make_centralized_ocp(h, {}, {}); }).find("horizon_steps"),
+      std::string::npos);
   NmpcWeights w;
   w.centralized_q[1] = std::nan("");
-  EXPECT_NE(error_of([&] { make_centralized_ocp({}, w, {}); }).find("centralized_q"),
-            std::string::npos);
+  EXPECT_NE(
+      invalid_argument_message([&] { make_centralized_ocp({}, w, {}); }).find("centralized_q"),
+      std::string::npos);
   w = NmpcWeights{};
   w.trailer_r = 0.0;
-  EXPECT_NE(error_of([&] { w.validate(); }).find("trailer_r"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { w.validate(); }).find("trailer_r"), std::string::npos);
   w = NmpcWeights{};
   w.rho_tractor = -1.0;
-  EXPECT_NE(error_of([&] { w.validate(); }).find("rho_tractor"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { w.validate(); }).find("rho_tractor"), std::string::npos);
   OcpDefinition d = make_centralized_ocp({}, {}, {});
   d.input_min(0) = d.input_max(0);
-  EXPECT_NE(error_of([&] { d.validate(); }).find("input_min"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { d.validate(); }).find("input_min"), std::string::npos);
 }
 
 TEST(OcpSolution, RolloutFollowsTheModelAndShiftMovesOneStage) {

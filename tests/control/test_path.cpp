@@ -8,6 +8,7 @@
 
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/control/path/path.hpp"
+#include "support/invalid_argument.hpp"
 
 namespace hitch::control {
 namespace {
@@ -18,14 +19,10 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Expects fn() to throw std::invalid_argument whose message contains every one of `parts`.
 template <typename Fn>
 void expect_invalid(Fn&& fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    ADD_FAILURE() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const auto& part : parts) {
-      EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-    }
+  const std::string what = hitch::testing::invalid_argument_message(fn);
+  if (what.empty()) ADD_FAILURE() << "expected std::invalid_argument";
+  for (const auto& part : parts) {
+    EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
   }
 }
 

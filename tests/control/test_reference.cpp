@@ -13,6 +13,7 @@
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/control/path/horizon_reference.hpp"
 #include "hitch/control/path/path.hpp"
+#include "support/invalid_argument.hpp"
 
 // Counts global operator new calls so that the tests can check update() does not allocate.
 // noinline keeps GCC from pairing the inlined malloc/free with new/delete expressions
@@ -36,12 +37,9 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 template <typename Fn>
 void expect_invalid(Fn&& fn, const std::string& part) {
-  try {
-    fn();
-    ADD_FAILURE() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
+  const std::string what = hitch::testing::invalid_argument_message(fn);
+  if (what.empty()) ADD_FAILURE() << "expected std::invalid_argument";
+  EXPECT_NE(what.find(part), std::string::npos) << what;
 }
 
 std::shared_ptr<const Path> figure_eight() {

@@ -8,20 +8,15 @@ namespace hitch::control {
 
 std::string_view to_string(ControllerStructure s) noexcept {
   switch (s) {
-    case ControllerStructure::kCentralized:
-      return "centralized";
-    case ControllerStructure::kDecentralized:
-      return "decentralized";
-    case ControllerStructure::kDistributed:
-      return "distributed";
+    case ControllerStructure::kCentralized: return "centralized";
+    case ControllerStructure::kDecentralized: return "decentralized";
+    case ControllerStructure::kDistributed: return "distributed";
   }
   return "unknown";
 }
 
 std::optional<ControllerStructure> parse_controller_structure(std::string_view name) noexcept {
-  for (ControllerStructure s :
-       {ControllerStructure::kCentralized, ControllerStructure::kDecentralized,
-        ControllerStructure::kDistributed}) {
+  for (ControllerStructure s : kControllerStructures) {
     if (name == to_string(s)) return s;
   }
   return std::nullopt;
@@ -29,8 +24,7 @@ std::optional<ControllerStructure> parse_controller_structure(std::string_view n
 
 std::string_view to_string(SolverKind k) noexcept {
   switch (k) {
-    case SolverKind::kIpopt:
-      return "ipopt";
+    case SolverKind::kIpopt: return "ipopt";
   }
   return "unknown";
 }

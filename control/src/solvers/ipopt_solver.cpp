@@ -273,17 +273,12 @@ class ShootingTnlp final : public Ipopt::TNLP {
 
 SolveStatus map_status(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded:
-      return SolveStatus::kConverged;
-    case Ipopt::Solved_To_Acceptable_Level:
-      return SolveStatus::kAcceptable;
+    case Ipopt::Solve_Succeeded: return SolveStatus::kConverged;
+    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
     case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded:
-      return SolveStatus::kMaxIterations;
-    case Ipopt::Infeasible_Problem_Detected:
-      return SolveStatus::kInfeasible;
-    default:
-      return SolveStatus::kNumericalFailure;
+    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxIterations;
+    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
+    default: return SolveStatus::kNumericalFailure;
   }
 }
 

@@ -24,16 +24,11 @@ inline constexpr int kAgentCount = 5;
 /// Stable names used in JSON, CSV and the API.
 constexpr std::string_view to_string(AgentId id) noexcept {
   switch (id) {
-    case AgentId::kCentralized:
-      return "centralized";
-    case AgentId::kDecentralizedTractor:
-      return "decentralized-tractor";
-    case AgentId::kDecentralizedTrailer:
-      return "decentralized-trailer";
-    case AgentId::kDistributedTractor:
-      return "distributed-tractor";
-    case AgentId::kDistributedTrailer:
-      return "distributed-trailer";
+    case AgentId::kCentralized: return "centralized";
+    case AgentId::kDecentralizedTractor: return "decentralized-tractor";
+    case AgentId::kDecentralizedTrailer: return "decentralized-trailer";
+    case AgentId::kDistributedTractor: return "distributed-tractor";
+    case AgentId::kDistributedTrailer: return "distributed-trailer";
   }
   return "unknown";
 }

@@ -4,6 +4,7 @@
 /// references in, steering command, per-agent timing and solver status out.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -15,6 +16,10 @@
 namespace hitch::control {
 
 enum class ControllerStructure : std::uint8_t { kCentralized, kDecentralized, kDistributed };
+/// Every structure, in declaration order.
+inline constexpr std::array<ControllerStructure, 3> kControllerStructures{
+    ControllerStructure::kCentralized, ControllerStructure::kDecentralized,
+    ControllerStructure::kDistributed};
 
 /// "centralized", "decentralized", "distributed".
 std::string_view to_string(ControllerStructure s) noexcept;

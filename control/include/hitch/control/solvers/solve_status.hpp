@@ -27,20 +27,13 @@ constexpr bool solve_succeeded(SolveStatus s) noexcept {
 /// Stable lower-case name, used in CSV/JSON output.
 constexpr std::string_view to_string(SolveStatus s) noexcept {
   switch (s) {
-    case SolveStatus::kConverged:
-      return "converged";
-    case SolveStatus::kAcceptable:
-      return "acceptable";
-    case SolveStatus::kMaxIterations:
-      return "max_iterations";
-    case SolveStatus::kInfeasible:
-      return "infeasible";
-    case SolveStatus::kNumericalFailure:
-      return "numerical_failure";
-    case SolveStatus::kInvalidInput:
-      return "invalid_input";
-    case SolveStatus::kNotRun:
-      return "not_run";
+    case SolveStatus::kConverged: return "converged";
+    case SolveStatus::kAcceptable: return "acceptable";
+    case SolveStatus::kMaxIterations: return "max_iterations";
+    case SolveStatus::kInfeasible: return "infeasible";
+    case SolveStatus::kNumericalFailure: return "numerical_failure";
+    case SolveStatus::kInvalidInput: return "invalid_input";
+    case SolveStatus::kNotRun: return "not_run";
   }
   return "unknown";
 }
