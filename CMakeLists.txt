@@ -26,6 +26,7 @@ endif()
 
 add_subdirectory(control)
 add_subdirectory(server)
+add_subdirectory(bench)
 
 if(HITCH_BUILD_TESTS)
   enable_testing()

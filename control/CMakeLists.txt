@@ -11,12 +11,20 @@ add_library(hitch_control
   src/ocp/ocp_problem.cpp
   src/ocp/agent_ocps.cpp
   src/solvers/ipopt_solver.cpp
+  src/solvers/box_qp.cpp
+  src/solvers/ocp_solver.cpp
+  src/solvers/rti_solver.cpp
   src/controllers/agent.cpp
   src/controllers/centralized.cpp
   src/controllers/decentralized.cpp
   src/controllers/distributed.cpp
   src/controllers/controller_factory.cpp
   src/metrics/metrics.cpp
+  src/metrics/estimator_metrics.cpp
+  src/estimator/mhe_options.cpp
+  src/estimator/mhe_problem.cpp
+  src/estimator/mhe_ipopt.cpp
+  src/estimator/moving_horizon_estimator.cpp
 )
 add_library(hitch::control ALIAS hitch_control)
 target_compile_features(hitch_control PUBLIC cxx_std_20)

@@ -1,12 +1,15 @@
 # The hitch executable: the only place where components are wired together.
 add_library(hitch_app_lib STATIC
+  bench.cpp
   cli.cpp
   csv_writer.cpp
   summary_json.cpp
+  thread_pair_runner.cpp
 )
 target_compile_features(hitch_app_lib PUBLIC cxx_std_20)
 target_include_directories(hitch_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hitch_app_lib PUBLIC hitch::control nlohmann_json::nlohmann_json CLI11::CLI11
+                                           Threads::Threads
                                     PRIVATE hitch::warnings)
 target_compile_definitions(hitch_app_lib PRIVATE HITCH_VERSION="${PROJECT_VERSION}")
 

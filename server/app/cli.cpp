@@ -16,9 +16,11 @@
 #include <string_view>
 #include <vector>
 
+#include "bench.hpp"
 #include "csv_writer.hpp"
 #include "steady_clock.hpp"
 #include "summary_json.hpp"
+#include "thread_pair_runner.hpp"
 
 #ifndef HITCH_VERSION
 #define HITCH_VERSION "unknown"
@@ -43,7 +45,13 @@ std::vector<std::string> controller_names() {
 }
 
 std::vector<std::string> solver_names() {
-  return {std::string(control::to_string(control::SolverKind::kIpopt))};
+  return {std::string(control::to_string(control::SolverKind::kRti)),
+          std::string(control::to_string(control::SolverKind::kIpopt))};
+}
+
+std::vector<std::string> qp_names() {
+  return {std::string(control::to_string(control::RtiQpMethod::kRiccati)),
+          std::string(control::to_string(control::RtiQpMethod::kCondensed))};
 }
 
 std::string join(const std::vector<std::string>& names) {
@@ -115,14 +123,22 @@ std::string describe(const RunArgs& args, const control::ClosedLoopOptions& o) {
          ", Ts = " + num(o.controller.horizon.dt_s) + " s, solver " + args.solver;
 }
 
-/// One closed loop with the steady clock; progress and warnings on stderr.
+/// The runner of the two agents of a structure: a worker thread with --agent-threads 2 and the
+/// rti solver (make_controller() would ignore it for Ipopt, whose solves must not overlap), or
+/// nullptr (one after the other).
+std::unique_ptr<ThreadPairRunner> make_agent_runner(const RunArgs& args) {
+  if (args.agent_threads != 2 || args.solver != "rti") return nullptr;
+  return std::make_unique<ThreadPairRunner>();
+}
+
+/// One closed loop with the steady clock; progress and warnings on stderr. `runner` may be null.
 control::ClosedLoopResult run_one(const control::ClosedLoopOptions& options,
-                                  control::SampleObserver* observer) {
+                                  control::SampleObserver* observer, control::TaskRunner* runner) {
   const SteadyClock clock;
   const std::string name(control::to_string(options.controller.structure));
   std::cerr << "hitch: running " << name << " on " << options.scenario.name << "...\n";
   const double start_s = clock.now_s();
-  control::ClosedLoopResult result = control::run_closed_loop(options, &clock, observer);
+  control::ClosedLoopResult result = control::run_closed_loop(options, &clock, observer, runner);
   std::cerr << "hitch: " << name << ": " << result.summary.metrics.samples << " samples in "
             << num(clock.now_s() - start_s) << " s\n";
   if (!result.completed) {
@@ -139,7 +155,10 @@ int run_sim(const RunArgs& args) {
   std::unique_ptr<CsvSampleWriter> writer;
   if (csv) writer = std::make_unique<CsvSampleWriter>(csv->stream);
 
-  const control::ClosedLoopResult result = run_one(options, writer.get());
+  const std::unique_ptr<ThreadPairRunner> runner =
+      options.controller.structure == ControllerStructure::kCentralized ? nullptr
+                                                                        : make_agent_runner(args);
+  const control::ClosedLoopResult result = run_one(options, writer.get(), runner.get());
   if (csv) finish_output(*csv);
   write_json(json.get(), to_json(result.summary));
 
@@ -147,7 +166,8 @@ int run_sim(const RunArgs& args) {
   std::cout << "hitch sim: controller " << args.controller << ", " << describe(args, options)
             << "\n\n"
             << format_table_i(runs, true) << "\n"
-            << format_table_ii(runs, true);
+            << format_table_ii(runs, true) << "\n"
+            << format_estimator(runs);
   return kExitOk;
 }
 
@@ -155,17 +175,21 @@ int run_compare(const RunArgs& args) {
   control::ClosedLoopOptions options = make_closed_loop_options(args, false);
   const std::unique_ptr<OutputFile> json = open_output(args.json_path, "--json");
 
+  const std::unique_ptr<ThreadPairRunner> runner = make_agent_runner(args);
   std::vector<control::RunSummary> runs;
   for (const ControllerStructure s : kCompareOrder) {
     options.controller.structure = s;
-    runs.push_back(run_one(options, nullptr).summary);
+    runs.push_back(run_one(options, nullptr, runner.get()).summary);
   }
   write_json(json.get(), compare_to_json(runs));
 
   std::cout << "hitch compare: " << describe(args, options) << "\n"
             << "simulated: this program's plant simulator on this machine; paper (field): the "
                "paper's field test on the real vehicle\n";
-  std::cout << "\n" << format_table_i(runs, true) << "\n" << format_table_ii(runs, true);
+  std::cout << "\n"
+            << format_table_i(runs, true) << "\n"
+            << format_table_ii(runs, true) << "\n"
+            << format_estimator(runs);
   return kExitOk;
 }
 
@@ -201,9 +225,15 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--solver", a.solver, "OCP solver backend: " + join(solver_names()))
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--qp", a.qp, "QP method of the rti solver: " + join(qp_names()))
+      ->capture_default_str()
+      ->type_name("NAME");
   cmd.add_option("--hessian", a.hessian, "Ipopt Hessian: gauss-newton, exact")
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--agent-threads", a.agent_threads, kAgentThreadsHelp)
+      ->capture_default_str()
+      ->type_name("1|2");
   cmd.add_option_function<double>(
          "--bump-sigma",
          [&a](double v) {
@@ -220,6 +250,13 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
 
 }  // namespace
 
+void check_agent_threads(int agent_threads) {
+  if (agent_threads != 1 && agent_threads != 2) {
+    throw std::invalid_argument("--agent-threads must be 1 or 2 (got " +
+                                std::to_string(agent_threads) + ")");
+  }
+}
+
 control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool with_controller) {
   control::ClosedLoopOptions o;
   if (with_controller) {
@@ -233,6 +270,10 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
   }
   const auto solver = control::parse_solver_kind(args.solver);
   if (!solver) unknown("--solver", "solver", args.solver, solver_names());
+  const auto qp = control::parse_rti_qp_method(args.qp);
+  if (!qp) unknown("--qp", "QP method", args.qp, qp_names());
+  o.controller.rti.qp = *qp;
+  check_agent_threads(args.agent_threads);
   if (!std::isfinite(args.laps) || args.laps <= 0.0 || args.laps > 1000.0) {
     throw std::invalid_argument("--laps must be finite and in (0, 1000] (got " + num(args.laps) +
                                 ")");
@@ -291,6 +332,9 @@ int run_cli(int argc, char** argv) {
         ->add_option("--json", compare_args.json_path, "Write {\"runs\": [summary, ...]} as JSON")
         ->type_name("FILE");
 
+    BenchArgs bench_args;
+    CLI::App* bench = add_bench_subcommand(app, bench_args);
+
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -298,7 +342,8 @@ int run_cli(int argc, char** argv) {
     }
     if (sim->parsed()) return run_sim(sim_args);
     if (compare->parsed()) return run_compare(compare_args);
-    std::cerr << app.help() << "hitch: error: a subcommand is required (sim, compare)\n";
+    if (bench->parsed()) return run_bench(bench_args);
+    std::cerr << app.help() << "hitch: error: a subcommand is required (sim, compare, bench)\n";
     return kExitUsage;
   } catch (const std::invalid_argument& e) {
     std::cerr << "hitch: error: " << e.what() << "\n";

@@ -2,7 +2,7 @@
 /// \file
 /// The `hitch` command line (CLI11): `hitch sim` runs one closed loop on the figure-8, `hitch
 /// compare` runs the three NMPC structures on the same scenario and seed and prints them next to
-/// the paper's field figures.
+/// the paper's field figures, `hitch bench` times the real-time iteration (bench.hpp).
 ///
 /// Exit codes: 0 success (and `--help`, `--version`); 2 bad arguments (CLI11 parse errors,
 /// unknown controller/scenario/solver, out-of-range numbers, an output file that cannot be
@@ -20,6 +20,23 @@ inline constexpr int kExitOk = 0;       ///< Success.
 inline constexpr int kExitFailure = 1;  ///< Runtime failure (e.g. a write error).
 inline constexpr int kExitUsage = 2;    ///< Bad arguments.
 
+/// --agent-threads default: 1 (the agents of a structure one after the other), chosen by
+/// measurement with `hitch bench` on the 2-core development machine (docs/benchmarks.md): an
+/// agent's phase takes ~10 us, but between samples the worker thread goes to sleep, and waking
+/// it costs ~60 us here, so a whole decentralized sample takes ~68 us on two threads against
+/// ~21 us on one. Two threads only win (0.8x) when the worker busy-waits through the whole
+/// sample period, i.e. burns a core, which a 10 Hz loop on two cores cannot afford.
+inline constexpr int kDefaultAgentThreads = 1;
+
+/// Help text of --agent-threads (sim, compare, bench).
+inline constexpr const char* kAgentThreadsHelp =
+    "Threads for the two agents of a structure: 1 (one after the other) or 2 (a worker thread; "
+    "rti solver only, Ipopt is not thread-safe). Default 1, measured: waking the worker for a "
+    "~10 us agent phase costs ~60 us on this 2-core machine (docs/benchmarks.md)";
+
+/// Throws std::invalid_argument "--agent-threads must be 1 or 2 (got N)" for other values.
+void check_agent_threads(int agent_threads);
+
 /// Options of `sim` and `compare` as typed on the command line (names, not enums), so that the
 /// messages of make_closed_loop_options() can name the flag and the value.
 struct RunArgs {
@@ -29,8 +46,12 @@ struct RunArgs {
   double laps = 1.0;       ///< --laps: figure-8 laps to drive, in (0, 1000].
   int horizon_steps = control::HorizonOptions{}.horizon_steps;  ///< --horizon: N >= 1.
   double dt_s = control::HorizonOptions{}.dt_s;                 ///< --dt: sample time Ts, s; > 0.
-  std::string solver = "ipopt";                                 ///< --solver: "ipopt".
+  std::string solver = "rti";            ///< --solver: "rti" (real-time iteration) or "ipopt".
+  std::string qp = "riccati";            ///< --qp: the RTI's QP method, "riccati" or "condensed".
   std::string hessian = "gauss-newton";  ///< --hessian: Ipopt's Hessian, or "exact".
+  /// --agent-threads: 1, or 2 to run the two agents of a structure on two threads
+  /// (ThreadPairRunner; used by the rti solver only, Ipopt is not thread-safe).
+  int agent_threads = kDefaultAgentThreads;
   /// --bump-sigma: overrides the scenario's bump yaw-rate std, rad/s, when bump_sigma_set.
   double bump_sigma_radps = 0.0;
   bool bump_sigma_set = false;

@@ -8,7 +8,7 @@
 namespace hitch::app {
 namespace {
 
-constexpr std::array<std::string_view, 47> kColumns{
+constexpr std::array<std::string_view, 53> kColumns{
     // sample
     "index", "time_s",
     // true state
@@ -17,8 +17,9 @@ constexpr std::array<std::string_view, 47> kColumns{
     "est_x_t_m", "est_y_t_m", "est_psi_t_rad", "est_x_i_m", "est_y_i_m", "est_psi_i_rad",
     // true and measured steering angles
     "delta_t_rad", "delta_i_rad", "meas_delta_t_rad", "meas_delta_i_rad",
-    // true slip parameters
-    "mu", "kappa", "eta",
+    // true and estimated slip parameters, estimator status and times
+    "mu", "kappa", "eta", "est_mu", "est_kappa", "est_eta", "estimator_status",
+    "estimator_preparation_ms", "estimator_feedback_ms",
     // first reference point of each body
     "ref_tractor_x_m", "ref_tractor_y_m", "ref_tractor_yaw_rad", "ref_trailer_x_m",
     "ref_trailer_y_m", "ref_trailer_yaw_rad",
@@ -90,6 +91,12 @@ void CsvSampleWriter::on_sample(const control::SampleRecord& r) {
   put(line_, r.true_slip.mu);
   put(line_, r.true_slip.kappa);
   put(line_, r.true_slip.eta);
+  put(line_, r.estimated_slip.mu);
+  put(line_, r.estimated_slip.kappa);
+  put(line_, r.estimated_slip.eta);
+  put(line_, control::to_string(r.estimator_status));
+  put(line_, r.estimator_preparation_s * kMsPerS);
+  put(line_, r.estimator_feedback_s * kMsPerS);
   for (const control::Pose2* p : {&r.tractor_reference, &r.trailer_reference}) {
     put(line_, p->x_m);
     put(line_, p->y_m);

@@ -42,6 +42,44 @@ json agent_json(const AgentTimingSummary& a) {
               {"overall", timing_json(a.overall)}};
 }
 
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+json slip_json(double final_estimate, double mean_estimate, double final_truth, double mean_truth) {
+  return json{{"final", final_estimate},
+              {"mean", mean_estimate},
+              {"true_final", final_truth},
+              {"true_mean", mean_truth}};
+}
+
+json abs_error_json(const control::AbsErrorStats& e, double scale) {
+  return json{{"mean", e.mean * scale}, {"max", e.max * scale}};
+}
+
+json estimator_json(const control::EstimatorSummary& e) {
+  return json{
+      {"solver", e.solver},
+      {"samples", e.samples},
+      {"failures", e.failures},
+      {"timing_ms",
+       {{"preparation", timing_json(e.preparation)},
+        {"feedback", timing_json(e.feedback)},
+        {"overall", timing_json(e.overall)}}},
+      {"slip",
+       {{"mu",
+         slip_json(e.final_estimate.mu, e.mean_estimate.mu, e.final_truth.mu, e.mean_truth.mu)},
+        {"kappa", slip_json(e.final_estimate.kappa, e.mean_estimate.kappa, e.final_truth.kappa,
+                            e.mean_truth.kappa)},
+        {"eta", slip_json(e.final_estimate.eta, e.mean_estimate.eta, e.final_truth.eta,
+                          e.mean_truth.eta)}}},
+      {"yaw_error_deg",
+       {{"tractor", abs_error_json(e.tractor_yaw_rad, kDegPerRad)},
+        {"trailer", abs_error_json(e.trailer_yaw_rad, kDegPerRad)}}},
+      {"position_error_m",
+       {{"tractor", abs_error_json(e.tractor_position_m, 1.0)},
+        {"trailer", abs_error_json(e.trailer_position_m, 1.0)}}},
+  };
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reading: every accessor names the full path of the field it looks at.
 
@@ -143,6 +181,52 @@ AgentId read_agent(const json& parent, const std::string& parent_path) {
   fail(child_path(parent_path, "agent"), "unknown agent '" + name + "'");
 }
 
+control::AbsErrorStats read_abs_error(const json& parent, const std::string& parent_path,
+                                      std::string_view key, double scale) {
+  const std::string path = child_path(parent_path, key);
+  const json& v = member(parent, parent_path, key);
+  return {read_double(v, path, "mean") / scale, read_double(v, path, "max") / scale};
+}
+
+/// The "estimator" object (optional in a summary: absent means no estimator ran).
+control::EstimatorSummary read_estimator(const json& e, const std::string& path) {
+  control::EstimatorSummary out;
+  out.solver = read_string(e, path, "solver");
+  out.samples = read_int(e, path, "samples");
+  out.failures = read_int(e, path, "failures");
+  const std::string timing_path = child_path(path, "timing_ms");
+  const json& timing = member(e, path, "timing_ms");
+  out.preparation = read_timing(timing, timing_path, "preparation");
+  out.feedback = read_timing(timing, timing_path, "feedback");
+  out.overall = read_timing(timing, timing_path, "overall");
+  const std::string slip_path = child_path(path, "slip");
+  const json& slip = member(e, path, "slip");
+  const auto read_slip = [&](std::string_view name, double& final_estimate, double& mean_estimate,
+                             double& final_truth, double& mean_truth) {
+    const std::string p = child_path(slip_path, name);
+    const json& v = member(slip, slip_path, name);
+    final_estimate = read_double(v, p, "final");
+    mean_estimate = read_double(v, p, "mean");
+    final_truth = read_double(v, p, "true_final");
+    mean_truth = read_double(v, p, "true_mean");
+  };
+  read_slip("mu", out.final_estimate.mu, out.mean_estimate.mu, out.final_truth.mu,
+            out.mean_truth.mu);
+  read_slip("kappa", out.final_estimate.kappa, out.mean_estimate.kappa, out.final_truth.kappa,
+            out.mean_truth.kappa);
+  read_slip("eta", out.final_estimate.eta, out.mean_estimate.eta, out.final_truth.eta,
+            out.mean_truth.eta);
+  const std::string yaw_path = child_path(path, "yaw_error_deg");
+  const json& yaw = member(e, path, "yaw_error_deg");
+  out.tractor_yaw_rad = read_abs_error(yaw, yaw_path, "tractor", kDegPerRad);
+  out.trailer_yaw_rad = read_abs_error(yaw, yaw_path, "trailer", kDegPerRad);
+  const std::string pos_path = child_path(path, "position_error_m");
+  const json& pos = member(e, path, "position_error_m");
+  out.tractor_position_m = read_abs_error(pos, pos_path, "tractor", 1.0);
+  out.trailer_position_m = read_abs_error(pos, pos_path, "trailer", 1.0);
+  return out;
+}
+
 RunSummary read_summary(const json& j, const std::string& path) {
   object_at(j, path);
   RunSummary s;
@@ -183,6 +267,17 @@ RunSummary read_summary(const json& j, const std::string& path) {
   m.solver_failures = read_int(j, path, "solver_failures");
   m.fallback_commands = read_optional_int(j, path, "fallback_commands");
   m.bound_violations = read_int(j, path, "bound_violations");
+  if (j.contains("sample_wall_ms")) {
+    const std::string wall_path = child_path(path, "sample_wall_ms");
+    const json& wall = object_at(j.at("sample_wall_ms"), wall_path);
+    m.preparation_wall = read_timing(wall, wall_path, "preparation");
+    m.feedback_wall = read_timing(wall, wall_path, "feedback");
+    m.overall_wall = read_timing(wall, wall_path, "overall");
+  }
+  if (j.contains("estimator")) {
+    s.estimator = read_estimator(object_at(j.at("estimator"), child_path(path, "estimator")),
+                                 child_path(path, "estimator"));
+  }
   return s;
 }
 
@@ -265,7 +360,7 @@ json to_json(const RunSummary& summary) {
   const control::RunMetrics& m = summary.metrics;
   json timing = json::array();
   for (const auto& agent : m.timing) timing.push_back(agent_json(agent));
-  return json{
+  json out{
       {"controller", summary.controller},
       {"solver", summary.solver},
       {"scenario", summary.scenario},
@@ -282,7 +377,13 @@ json to_json(const RunSummary& summary) {
       {"solver_failures", m.solver_failures},
       {"fallback_commands", m.fallback_commands},
       {"bound_violations", m.bound_violations},
+      {"sample_wall_ms",
+       {{"preparation", timing_json(m.preparation_wall)},
+        {"feedback", timing_json(m.feedback_wall)},
+        {"overall", timing_json(m.overall_wall)}}},
   };
+  if (!summary.estimator.solver.empty()) out["estimator"] = estimator_json(summary.estimator);
+  return out;
 }
 
 RunSummary summary_from_json(const json& json_value) { return read_summary(json_value, ""); }
@@ -373,7 +474,53 @@ std::string format_table_ii(const std::vector<RunSummary>& runs, bool with_paper
     }
   }
   if (!any_agent) out += "  (no agent timings)\n";
+  for (const auto& run : runs) {
+    const control::RunMetrics& m = run.metrics;
+    if (m.samples == 0) continue;
+    out += "  sample wall time, " + run.controller + " (all agents, median / p95 / max): overall " +
+           fixed(m.overall_wall.median_s * kMsPerS, 4) + " / " +
+           fixed(m.overall_wall.p95_s * kMsPerS, 4) + " / " +
+           fixed(m.overall_wall.max_s * kMsPerS, 4) + "\n";
+  }
   if (with_paper) out += "  paper (field): on the real vehicle's computer (Table II)\n";
+  return out;
+}
+
+std::string format_estimator(const std::vector<RunSummary>& runs) {
+  std::string out =
+      "Estimator (moving horizon): times in ms (median / p95 / max), slip estimates next to\n"
+      "the plant's true values, yaw and position errors of the estimate (mean / max)\n";
+  bool any = false;
+  for (const auto& run : runs) {
+    const control::EstimatorSummary& e = run.estimator;
+    if (e.solver.empty()) continue;
+    any = true;
+    const auto t = [](const TimingStats& s) {
+      return fixed(s.median_s * kMsPerS, 4) + " / " + fixed(s.p95_s * kMsPerS, 4) + " / " +
+             fixed(s.max_s * kMsPerS, 4);
+    };
+    const auto slip = [](std::string_view name, double fe, double me, double ft, double mt) {
+      return "    " + std::string(name) + ": final " + fixed(fe, 3) + " (true " + fixed(ft, 3) +
+             "), mean " + fixed(me, 3) + " (true " + fixed(mt, 3) + ")\n";
+    };
+    out += "  " + run.controller + ": solver " + e.solver + ", " + std::to_string(e.samples) +
+           " samples, failures " + std::to_string(e.failures) + "\n";
+    out += "    preparation " + t(e.preparation) + ", feedback " + t(e.feedback) + "\n";
+    out += "    overall " + t(e.overall) + "\n";
+    out += slip("mu", e.final_estimate.mu, e.mean_estimate.mu, e.final_truth.mu, e.mean_truth.mu);
+    out += slip("kappa", e.final_estimate.kappa, e.mean_estimate.kappa, e.final_truth.kappa,
+                e.mean_truth.kappa);
+    out +=
+        slip("eta", e.final_estimate.eta, e.mean_estimate.eta, e.final_truth.eta, e.mean_truth.eta);
+    out += "    yaw error, deg: tractor " + fixed(e.tractor_yaw_rad.mean * kDegPerRad, 2) + " / " +
+           fixed(e.tractor_yaw_rad.max * kDegPerRad, 2) + ", trailer " +
+           fixed(e.trailer_yaw_rad.mean * kDegPerRad, 2) + " / " +
+           fixed(e.trailer_yaw_rad.max * kDegPerRad, 2) + "\n";
+    out += "    position error, m: tractor " + fixed(e.tractor_position_m.mean, 3) + " / " +
+           fixed(e.tractor_position_m.max, 3) + ", trailer " + fixed(e.trailer_position_m.mean, 3) +
+           " / " + fixed(e.trailer_position_m.max, 3) + "\n";
+  }
+  if (!any) out += "  (no estimator)\n";
   return out;
 }
 

@@ -13,8 +13,16 @@
 ///  "timing_ms": [{"agent": "centralized", "samples": 1600,
 ///                 "preparation": {"median": 0, "p95": 0, "max": 0},
 ///                 "feedback": {...}, "overall": {...}}],
-///  "solver_failures": 0, "fallback_commands": 0, "bound_violations": 0}
+///  "solver_failures": 0, "fallback_commands": 0, "bound_violations": 0,
+///  "sample_wall_ms": {"preparation": {...}, "feedback": {...}, "overall": {...}},
+///  "estimator": {"solver": "rti", "samples": 1600, "failures": 0,
+///                "timing_ms": {"preparation": {...}, "feedback": {...}, "overall": {...}},
+///                "slip": {"mu": {"final": 0.9, "mean": 0.9, "true_final": 0.9,
+///                                "true_mean": 0.9}, "kappa": {...}, "eta": {...}},
+///                "yaw_error_deg": {"tractor": {"mean": 0, "max": 0}, "trailer": {...}},
+///                "position_error_m": {"tractor": {"mean": 0, "max": 0}, "trailer": {...}}}}
 /// ```
+/// "sample_wall_ms" and "estimator" are optional when reading (a run without an estimator).
 /// The "samples" inside errors_m and timing_ms and "fallback_commands" are additions to the
 /// issue's shape; summary_from_json() treats them as optional (0 when absent). Non-finite numbers
 /// are written as null and read back as NaN.
@@ -53,5 +61,9 @@ namespace hitch::app {
 /// reported value labelled "paper (field)". Ends with a newline.
 [[nodiscard]] std::string format_table_ii(const std::vector<control::RunSummary>& runs,
                                           bool with_paper);
+
+/// The estimator of each run: timing, failures, final and mean slip estimates beside the
+/// plant's true values, yaw and position errors. Ends with a newline.
+[[nodiscard]] std::string format_estimator(const std::vector<control::RunSummary>& runs);
 
 }  // namespace hitch::app

@@ -77,6 +77,12 @@ const std::vector<std::string> kCsvColumns{"index",
                                            "mu",
                                            "kappa",
                                            "eta",
+                                           "est_mu",
+                                           "est_kappa",
+                                           "est_eta",
+                                           "estimator_status",
+                                           "estimator_preparation_ms",
+                                           "estimator_feedback_ms",
                                            "ref_tractor_x_m",
                                            "ref_tractor_y_m",
                                            "ref_tractor_yaw_rad",
@@ -159,7 +165,7 @@ class CliTest : public ::testing::Test {
 TEST_F(CliTest, AppHelpListsSubcommandsAndExitsZero) {
   const Outcome o = run({"--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
-  for (const char* word : {"sim", "compare", "--version", "--help"}) {
+  for (const char* word : {"sim", "compare", "bench", "--version", "--help"}) {
     EXPECT_NE(o.out.find(word), std::string::npos) << word << "\n" << o.out;
   }
 }
@@ -168,7 +174,8 @@ TEST_F(CliTest, SimHelpMentionsEveryFlag) {
   const Outcome o = run({"sim", "--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
   for (const char* flag : {"--controller", "--scenario", "--seed", "--laps", "--json", "--csv",
-                           "--horizon", "--dt", "--solver", "centralized", "wet-grass"}) {
+                           "--horizon", "--dt", "--solver", "--qp", "rti", "ipopt", "riccati",
+                           "condensed", "centralized", "wet-grass", "--agent-threads"}) {
     EXPECT_NE(o.out.find(flag), std::string::npos) << flag << "\n" << o.out;
   }
 }
@@ -176,7 +183,8 @@ TEST_F(CliTest, SimHelpMentionsEveryFlag) {
 TEST_F(CliTest, CompareHelpMentionsEveryFlag) {
   const Outcome o = run({"compare", "--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
-  for (const char* flag : {"--scenario", "--seed", "--laps", "--json", "--horizon", "--dt"}) {
+  for (const char* flag :
+       {"--scenario", "--seed", "--laps", "--json", "--horizon", "--dt", "--agent-threads"}) {
     EXPECT_NE(o.out.find(flag), std::string::npos) << flag << "\n" << o.out;
   }
   EXPECT_EQ(o.out.find("--csv"), std::string::npos) << o.out;
@@ -253,6 +261,15 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--scenario", "'mud'"},
                 true},
         BadArgs{"UnknownSolver", sim_with({"--solver", "acados"}), {"--solver", "'acados'"}, true},
+        BadArgs{"UnknownQp", sim_with({"--qp", "qpoases"}), {"--qp", "'qpoases'", "riccati"}, true},
+        BadArgs{"AgentThreadsThree",
+                sim_with({"--agent-threads", "3"}),
+                {"--agent-threads", "got 3"},
+                true},
+        BadArgs{"CompareAgentThreadsZero",
+                {"compare", "--scenario", "ideal", "--agent-threads", "0"},
+                {"--agent-threads", "got 0"},
+                true},
         BadArgs{"ZeroLaps", sim_with({"--laps", "0"}), {"--laps", "got 0"}, true},
         BadArgs{"NegativeLaps", sim_with({"--laps", "-2"}), {"--laps", "got -2"}, true},
         BadArgs{
@@ -330,7 +347,7 @@ TEST_F(CliTest, SimWritesJsonAndCsvThatAgree) {
   expect_summary_shape(s);
   EXPECT_EQ(s.at("controller"), "centralized");
   EXPECT_EQ(s.at("scenario"), "ideal");
-  EXPECT_EQ(s.at("solver"), "ipopt");
+  EXPECT_EQ(s.at("solver"), "rti");  // the default
   EXPECT_EQ(s.at("seed").get<int>(), 7);
   EXPECT_EQ(s.at("timing_ms").size(), 1u);
   EXPECT_EQ(s.at("timing_ms")[0].at("agent"), "centralized");
@@ -346,9 +363,10 @@ TEST_F(CliTest, SimWritesJsonAndCsvThatAgree) {
     const std::vector<std::string> cells = split(lines[i], ',');
     ASSERT_EQ(cells.size(), kCsvColumns.size()) << "row " << i << ": " << lines[i];
     EXPECT_EQ(cells[0], std::to_string(i - 1));
-    EXPECT_EQ(cells[33], "centralized");  // agent0_name
-    EXPECT_EQ(cells[40], "");             // agent1_name: slot unused
-    EXPECT_EQ(cells[46], "");             // agent1_fallback
+    EXPECT_EQ(cells[24], "converged");    // estimator_status
+    EXPECT_EQ(cells[39], "centralized");  // agent0_name
+    EXPECT_EQ(cells[46], "");             // agent1_name: slot unused
+    EXPECT_EQ(cells[52], "");             // agent1_fallback
   }
 }
 
@@ -368,6 +386,22 @@ TEST_F(CliTest, SameSeedGivesIdenticalErrors) {
       parts.push_back(deterministic_part(json::parse(read_text(p))));
     }
     EXPECT_EQ(parts[0], parts[1]) << scenario;
+  }
+}
+
+/// The agents of a phase are independent (one plan exchange per sample), so running them on two
+/// threads must give bit-identical closed loops.
+TEST_F(CliTest, TwoAgentThreadsGiveTheSameRunAsOne) {
+  for (const char* controller : {"distributed", "decentralized"}) {
+    std::vector<json> parts;
+    for (const char* threads : {"1", "2"}) {
+      const fs::path p = file(std::string("threads") + threads + ".json");
+      const Outcome o = run({"sim", "--controller", controller, "--scenario", "wet-grass", "--laps",
+                             "0.05", "--agent-threads", threads, "--json", p.string()});
+      ASSERT_EQ(o.exit_code, 0) << o.err;
+      parts.push_back(deterministic_part(json::parse(read_text(p))));
+    }
+    EXPECT_EQ(parts[0], parts[1]) << controller;
   }
 }
 

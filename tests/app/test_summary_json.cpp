@@ -41,6 +41,24 @@ RunSummary example_summary() {
   m.solver_failures = 3;
   m.fallback_commands = 2;
   m.bound_violations = 1;
+  m.preparation_wall = {0.00001, 0.00002, 0.00005};
+  m.feedback_wall = {0.002, 0.0031, 0.0042};
+  m.overall_wall = {0.00201, 0.0032, 0.0043};
+  control::EstimatorSummary& e = s.estimator;
+  e.solver = "rti";
+  e.samples = 1600;
+  e.failures = 1;
+  e.preparation = {0.000025, 0.00003, 0.0002};
+  e.feedback = {0.000004, 0.000005, 0.00002};
+  e.overall = {0.000029, 0.000035, 0.00022};
+  e.final_estimate = {0.93, 0.78, 0.77};
+  e.mean_estimate = {0.9, 0.84, 0.76};
+  e.final_truth = {0.94, 0.86, 0.88};
+  e.mean_truth = {0.903, 0.851, 0.858};
+  e.tractor_yaw_rad = {0.01, 0.04};
+  e.trailer_yaw_rad = {0.011, 0.045};
+  e.tractor_position_m = {0.013, 0.036};
+  e.trailer_position_m = {0.011, 0.042};
   return s;
 }
 
@@ -77,6 +95,32 @@ void expect_equal(const RunSummary& a, const RunSummary& b) {
   EXPECT_EQ(ma.solver_failures, mb.solver_failures);
   EXPECT_EQ(ma.fallback_commands, mb.fallback_commands);
   EXPECT_EQ(ma.bound_violations, mb.bound_violations);
+  expect_timing(ma.preparation_wall, mb.preparation_wall);
+  expect_timing(ma.feedback_wall, mb.feedback_wall);
+  expect_timing(ma.overall_wall, mb.overall_wall);
+  const control::EstimatorSummary& ea = a.estimator;
+  const control::EstimatorSummary& eb = b.estimator;
+  EXPECT_EQ(ea.solver, eb.solver);
+  EXPECT_EQ(ea.samples, eb.samples);
+  EXPECT_EQ(ea.failures, eb.failures);
+  expect_timing(ea.preparation, eb.preparation);
+  expect_timing(ea.feedback, eb.feedback);
+  expect_timing(ea.overall, eb.overall);
+  for (const auto& [x, y] :
+       {std::pair{ea.final_estimate, eb.final_estimate},
+        std::pair{ea.mean_estimate, eb.mean_estimate}, std::pair{ea.final_truth, eb.final_truth},
+        std::pair{ea.mean_truth, eb.mean_truth}}) {
+    EXPECT_DOUBLE_EQ(x.mu, y.mu);
+    EXPECT_DOUBLE_EQ(x.kappa, y.kappa);
+    EXPECT_DOUBLE_EQ(x.eta, y.eta);
+  }
+  for (const auto& [x, y] : {std::pair{ea.tractor_yaw_rad, eb.tractor_yaw_rad},
+                             std::pair{ea.trailer_yaw_rad, eb.trailer_yaw_rad},
+                             std::pair{ea.tractor_position_m, eb.tractor_position_m},
+                             std::pair{ea.trailer_position_m, eb.trailer_position_m}}) {
+    EXPECT_NEAR(x.mean, y.mean, 1e-15);
+    EXPECT_NEAR(x.max, y.max, 1e-15);
+  }
 }
 
 std::set<std::string> keys(const json& object) {
@@ -103,9 +147,16 @@ TEST(SummaryJson, RoundTripThroughText) {
 
 TEST(SummaryJson, ExactKeyNamesOfIssueShape) {
   const json j = to_json(example_summary());
-  EXPECT_EQ(keys(j), (std::set<std::string>{"controller", "solver", "scenario", "seed", "samples",
-                                            "errors_m", "timing_ms", "solver_failures",
-                                            "fallback_commands", "bound_violations"}));
+  EXPECT_EQ(keys(j),
+            (std::set<std::string>{"controller", "solver", "scenario", "seed", "samples",
+                                   "errors_m", "timing_ms", "solver_failures", "fallback_commands",
+                                   "bound_violations", "sample_wall_ms", "estimator"}));
+  EXPECT_EQ(keys(j["estimator"]),
+            (std::set<std::string>{"solver", "samples", "failures", "timing_ms", "slip",
+                                   "yaw_error_deg", "position_error_m"}));
+  EXPECT_NEAR(j["estimator"]["yaw_error_deg"]["tractor"]["max"].get<double>(),
+              0.04 * 180.0 / 3.14159265358979323846, 1e-9);
+  EXPECT_DOUBLE_EQ(j["estimator"]["slip"]["eta"]["true_final"].get<double>(), 0.88);
   EXPECT_EQ(j["controller"], "distributed");
   EXPECT_EQ(j["solver"], "ipopt");
   EXPECT_EQ(j["scenario"], "wet-grass");
@@ -305,7 +356,8 @@ TEST(Tables, LinesStayWithin100Columns) {
     s.controller = c;
     runs.push_back(s);
   }
-  for (const std::string& text : {format_table_i(runs, true), format_table_ii(runs, true)}) {
+  for (const std::string& text :
+       {format_table_i(runs, true), format_table_ii(runs, true), format_estimator(runs)}) {
     std::size_t start = 0;
     while (start < text.size()) {
       const std::size_t end = text.find('\n', start);

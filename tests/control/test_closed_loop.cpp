@@ -1,12 +1,12 @@
 // Closed-loop laps of the three structures on the figure-8 against the simulated plant.
 //
-// Error bounds come from the runs measured on 2026-12-12 (seed 1, N = 30, Ts = 0.1 s, Ipopt;
-// docs/benchmarks.md), with margin. Measured means (tractor straight/curved, trailer
-// straight/curved), m:
-//   ideal:     all three 0.006/0.006 and 0.002/0.002 (decentralized trailer curved 0.010),
-//              maxima <= 0.064 (at the curvature jumps between straights and circles)
-//   wet-grass: centralized 0.024/0.054, 0.047/0.071; distributed 0.030/0.059, 0.070/0.082;
-//              decentralized 0.024/0.054, 0.046/0.060; maxima <= 0.20
+// Error bounds come from the runs measured on 2026-12-13 (seed 1, N = 30, Ts = 0.1 s, RTI, on
+// the moving horizon estimator; docs/benchmarks.md), with margin. Measured means (tractor
+// straight/curved, trailer straight/curved), m:
+//   ideal:     all three 0.007/0.007 and 0.002/0.002 (decentralized trailer curved 0.010),
+//              maxima <= 0.067 (at the curvature jumps between straights and circles)
+//   wet-grass: centralized 0.026/0.051, 0.057/0.127; distributed 0.027/0.056, 0.074/0.146;
+//              decentralized 0.026/0.052, 0.067/0.148; maxima <= 0.36
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,6 +35,7 @@ void PrintTo(const LapCase& c, std::ostream* os) {
 class Lap : public ::testing::TestWithParam<LapCase> {};
 
 TEST_P(Lap, CompletesWithBoundedErrorsAndNoBoundViolation) {
+  // The run's estimator worked too: no failures, yaw errors within a few degrees.
   const LapCase& c = GetParam();
   ClosedLoopOptions o;
   o.scenario = scenario_by_name(c.scenario);
@@ -57,6 +58,15 @@ TEST_P(Lap, CompletesWithBoundedErrorsAndNoBoundViolation) {
                               &m.errors.trailer_straight, &m.errors.trailer_curved}) {
     EXPECT_LT(e->max_m, c.max_m);
   }
+  const EstimatorSummary& e = r.summary.estimator;
+  EXPECT_EQ(e.solver, "rti");
+  EXPECT_EQ(e.samples, m.samples);
+  EXPECT_EQ(e.failures, 0);
+  EXPECT_LT(e.tractor_yaw_rad.mean, deg_to_rad(1.0));
+  EXPECT_LT(e.trailer_yaw_rad.mean, deg_to_rad(1.0));
+  EXPECT_LT(e.tractor_yaw_rad.max, deg_to_rad(4.0));
+  EXPECT_LT(e.trailer_yaw_rad.max, deg_to_rad(4.0));
+  EXPECT_NEAR(e.mean_estimate.mu, e.mean_truth.mu, 0.02);  // mu is well observed
   EXPECT_EQ(r.summary.controller, to_string(c.structure));
   EXPECT_EQ(r.summary.scenario, c.scenario);
 }
@@ -66,9 +76,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(LapCase{ControllerStructure::kCentralized, "ideal", 0.015, 0.015, 0.10},
                       LapCase{ControllerStructure::kDecentralized, "ideal", 0.015, 0.015, 0.10},
                       LapCase{ControllerStructure::kDistributed, "ideal", 0.015, 0.015, 0.10},
-                      LapCase{ControllerStructure::kCentralized, "wet-grass", 0.04, 0.09, 0.30},
-                      LapCase{ControllerStructure::kDecentralized, "wet-grass", 0.04, 0.09, 0.30},
-                      LapCase{ControllerStructure::kDistributed, "wet-grass", 0.045, 0.11, 0.35}),
+                      LapCase{ControllerStructure::kCentralized, "wet-grass", 0.04, 0.11, 0.45},
+                      LapCase{ControllerStructure::kDecentralized, "wet-grass", 0.04, 0.11, 0.45},
+                      LapCase{ControllerStructure::kDistributed, "wet-grass", 0.04, 0.11, 0.45}),
     [](const auto& param_info) {
       std::string name =
           std::string(to_string(param_info.param.structure)) + "_" + param_info.param.scenario;
@@ -77,6 +87,36 @@ INSTANTIATE_TEST_SUITE_P(
       }
       return name;
     });
+
+/// The real-time iteration (one QP per sample) tracks as well as Ipopt solved to convergence:
+/// every mean error within 10% (issue #3), on the same scenario and seed.
+class RtiAgainstIpopt : public ::testing::TestWithParam<ControllerStructure> {};
+
+TEST_P(RtiAgainstIpopt, MeanErrorsWithinTenPercentOnWetGrass) {
+  ClosedLoopOptions o;
+  o.scenario = scenario_by_name("wet-grass");
+  o.controller.structure = GetParam();
+  o.controller.solver = SolverKind::kIpopt;
+  const RunMetrics ipopt = run_closed_loop(o, nullptr).summary.metrics;
+  o.controller.solver = SolverKind::kRti;
+  const RunMetrics rti = run_closed_loop(o, nullptr).summary.metrics;
+  EXPECT_EQ(rti.solver_failures, 0);
+  EXPECT_EQ(rti.bound_violations, 0);
+  const auto means = [](const RunMetrics& m) {
+    return std::vector<double>{m.errors.tractor_straight.mean_m, m.errors.tractor_curved.mean_m,
+                               m.errors.trailer_straight.mean_m, m.errors.trailer_curved.mean_m};
+  };
+  const std::vector<double> a = means(rti), b = means(ipopt);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LE(a[i], 1.10 * b[i]) << "error " << i << ": rti " << a[i] << " m, ipopt " << b[i];
+    EXPECT_GT(a[i], 0.0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Structures, RtiAgainstIpopt, ::testing::ValuesIn(kControllerStructures),
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
 
 /// Records every command of a run.
 class CommandLog final : public SampleObserver {
@@ -114,6 +154,7 @@ TEST(ClosedLoop, SameSeedGivesTheSameRunToTheLastDigit) {
 TEST(ClosedLoop, ForcedSolverFailuresAreCountedAndTheLoopCarriesOn) {
   ClosedLoopOptions o = short_wet_grass(3);
   o.controller.structure = ControllerStructure::kCentralized;
+  o.controller.solver = SolverKind::kIpopt;
   o.controller.ipopt.max_iterations = 2;  // too few for many samples
   CommandLog log;
   const ClosedLoopResult r = run_closed_loop(o, nullptr, &log);

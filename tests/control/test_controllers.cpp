@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "hitch/control/controllers/nmpc_controllers.hpp"
 #include "hitch/control/path/path.hpp"
@@ -54,32 +55,59 @@ SolverFactory ipopt_solvers() {
   return [](const OcpDefinition& d) { return std::make_unique<IpoptSolver>(d, IpoptOptions{}); };
 }
 
-std::unique_ptr<Controller> make(ControllerStructure s, const Clock* clock = nullptr,
-                                 IpoptOptions ipopt = {}) {
-  ControllerOptions o;
-  o.structure = s;
-  o.ipopt = ipopt;
-  return make_controller(o, clock);
-}
+/// Counts the pairs it runs (sequentially).
+class CountingRunner final : public TaskRunner {
+ public:
+  void run_both(TaskRef first, TaskRef second) noexcept override {
+    ++pairs;
+    first();
+    second();
+  }
+  int pairs = 0;
+};
 
-class EveryStructure : public ::testing::TestWithParam<ControllerStructure> {};
+using Param = std::tuple<ControllerStructure, SolverKind>;
+
+class EveryStructure : public ::testing::TestWithParam<Param> {
+ protected:
+  ControllerStructure structure() const { return std::get<0>(GetParam()); }
+  SolverKind solver() const { return std::get<1>(GetParam()); }
+  bool rti() const { return solver() == SolverKind::kRti; }
+  std::unique_ptr<Controller> make(const Clock* clock = nullptr, IpoptOptions ipopt = {},
+                                   RtiOptions rti = {}, TaskRunner* runner = nullptr) const {
+    ControllerOptions o;
+    o.structure = structure();
+    o.solver = solver();
+    o.ipopt = ipopt;
+    o.rti = rti;
+    return make_controller(o, clock, runner);
+  }
+};
 
 TEST_P(EveryStructure, SteersBackTowardsThePathWithinBounds) {
   FakeClock clock;
-  auto c = make(GetParam(), &clock);
+  CountingRunner runner;
+  auto c = make(&clock, {}, {}, &runner);
   StraightScene scene(0.5);
   ControllerOutput out(c->horizon_steps());
   c->step(scene.input, out);
-  const int expected_agents = GetParam() == ControllerStructure::kCentralized ? 1 : 2;
+  const int expected_agents = structure() == ControllerStructure::kCentralized ? 1 : 2;
   ASSERT_EQ(out.agents.count, expected_agents);
   EXPECT_TRUE(out.all_converged);
+  // Each phase is timed by two clock calls (2 ms); Ipopt has no preparation phase.
+  const double preparation_s = rti() ? 0.002 : 0.0;
   for (int a = 0; a < out.agents.count; ++a) {
     EXPECT_EQ(out.agents.items[a].status, SolveStatus::kConverged);
     EXPECT_FALSE(out.agents.items[a].used_fallback);
     EXPECT_DOUBLE_EQ(out.agents.items[a].feedback_s, 0.002);
-    EXPECT_DOUBLE_EQ(out.agents.items[a].preparation_s, 0.0);
-    EXPECT_DOUBLE_EQ(out.agents.items[a].overall_s, 0.002);
+    EXPECT_DOUBLE_EQ(out.agents.items[a].preparation_s, preparation_s);
+    EXPECT_DOUBLE_EQ(out.agents.items[a].overall_s, 0.002 + preparation_s);
   }
+  // The wall time of a phase spans its agents (and their clock calls).
+  EXPECT_GE(out.feedback_wall_s, 0.002 * expected_agents);
+  EXPECT_GT(out.preparation_wall_s, 0.0);
+  // Two real-time agents go through the runner (prepare and feedback); Ipopt never does.
+  EXPECT_EQ(runner.pairs, rti() && expected_agents == 2 ? 2 : 0);
   // 0.5 m left of the path heading +x: both steer right (negative) to come back.
   EXPECT_LT(out.command.tractor_rad, 0.0);
   EXPECT_GE(out.command.tractor_rad, -deg_to_rad(35.0));
@@ -91,7 +119,7 @@ TEST_P(EveryStructure, SteersBackTowardsThePathWithinBounds) {
 }
 
 TEST_P(EveryStructure, OnThePathTheCommandIsStraight) {
-  auto c = make(GetParam());
+  auto c = make();
   StraightScene scene(0.0);
   ControllerOutput out(c->horizon_steps());
   c->step(scene.input, out);
@@ -100,7 +128,7 @@ TEST_P(EveryStructure, OnThePathTheCommandIsStraight) {
 }
 
 TEST_P(EveryStructure, FailedSolveFallsBackToTheShiftedPlan) {
-  auto c = make(GetParam());
+  auto c = make();
   StraightScene scene(0.5);
   ControllerOutput out(c->horizon_steps());
   c->step(scene.input, out);
@@ -123,8 +151,10 @@ TEST_P(EveryStructure, IterationLimitIsReportedAndTheMeasuredAngleIsHeld) {
   IpoptOptions tiny;
   tiny.max_iterations = 1;
   tiny.warm_start = false;
-  auto c = make(GetParam(), nullptr, tiny);
-  StraightScene scene(1.0);
+  RtiOptions tiny_qp;
+  tiny_qp.max_qp_iterations = 1;
+  auto c = make(nullptr, tiny, tiny_qp);
+  StraightScene scene(rti() ? 3.0 : 1.0);  // RTI: far enough to saturate, so the QP iterates
   scene.input.measured_steer_rad << 0.05, -0.02;
   ControllerOutput out(c->horizon_steps());
   c->step(scene.input, out);
@@ -137,7 +167,7 @@ TEST_P(EveryStructure, IterationLimitIsReportedAndTheMeasuredAngleIsHeld) {
 }
 
 TEST_P(EveryStructure, MissingReferencesHoldTheMeasuredAngles) {
-  auto c = make(GetParam());
+  auto c = make();
   ControllerInput in;
   in.measured_steer_rad << 2.0, std::nan("");  // out of bounds and NaN
   ControllerOutput out(c->horizon_steps());
@@ -147,12 +177,43 @@ TEST_P(EveryStructure, MissingReferencesHoldTheMeasuredAngles) {
   EXPECT_DOUBLE_EQ(out.command.trailer_rad, 0.0);
 }
 
+TEST_P(EveryStructure, FeedbackWithoutPrepareHoldsTheMeasuredAngles) {
+  auto c = make();
+  StraightScene scene(0.5);
+  scene.input.measured_steer_rad << 0.03, -0.01;
+  ControllerOutput out(c->horizon_steps());
+  c->feedback(scene.input, out);
+  EXPECT_EQ(out.agents.count, 0);
+  EXPECT_DOUBLE_EQ(out.command.tractor_rad, 0.03);
+  EXPECT_DOUBLE_EQ(out.command.trailer_rad, -0.01);
+  c->step(scene.input, out);  // a full sample works afterwards
+  EXPECT_TRUE(out.all_converged);
+  c->feedback(scene.input, out);  // but one preparation serves one feedback only
+  EXPECT_EQ(out.agents.count, 0);
+}
+
+TEST_P(EveryStructure, FeedbackUsesTheEstimateGivenToIt) {
+  auto c = make();
+  StraightScene scene(0.5);
+  ControllerOutput out(c->horizon_steps());
+  c->step(scene.input, out);
+  ControllerInput predicted = scene.input;
+  predicted.estimate(kYt) += 0.2;  // a wrong guess at preparation time
+  predicted.estimate(kYi) += 0.2;
+  c->prepare(predicted);
+  c->feedback(scene.input, out);
+  EXPECT_TRUE(out.all_converged);
+  EXPECT_NEAR(out.predicted_tractor_m(1, 0), 0.5, 1e-9);
+  EXPECT_NEAR(out.predicted_trailer_m(1, 0), 0.5, 1e-9);
+}
+
 INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
-                         ::testing::Values(ControllerStructure::kCentralized,
-                                           ControllerStructure::kDecentralized,
-                                           ControllerStructure::kDistributed),
-                         [](const auto& param_info) {
-                           return std::string(to_string(param_info.param));
+                         ::testing::Combine(::testing::ValuesIn(kControllerStructures),
+                                            ::testing::Values(SolverKind::kRti,
+                                                              SolverKind::kIpopt)),
+                         [](const auto& info) {
+                           return std::string(to_string(std::get<0>(info.param))) + "_" +
+                                  std::string(to_string(std::get<1>(info.param)));
                          });
 
 TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {
@@ -202,6 +263,8 @@ TEST(ControllerFactory, NamesAndValidation) {
   EXPECT_FALSE(parse_controller_structure("central").has_value());
   EXPECT_EQ(to_string(ControllerStructure::kDecentralized), "decentralized");
   EXPECT_EQ(parse_solver_kind("ipopt"), SolverKind::kIpopt);
+  EXPECT_EQ(parse_solver_kind("rti"), SolverKind::kRti);
+  EXPECT_EQ(ControllerOptions{}.solver, SolverKind::kRti);
   EXPECT_FALSE(parse_solver_kind("acado").has_value());
 
   auto message = [](const ControllerOptions& o) {
@@ -222,6 +285,9 @@ TEST(ControllerFactory, NamesAndValidation) {
   o = ControllerOptions{};
   o.ipopt.max_iterations = 0;
   EXPECT_NE(message(o).find("max_iterations"), std::string::npos);
+  o = ControllerOptions{};
+  o.rti.max_qp_iterations = -1;
+  EXPECT_EQ(message(o), "rti.max_qp_iterations must be > 0");
 }
 
 }  // namespace

@@ -267,3 +267,53 @@ TEST(PaperTables, FiguresFromSpec) {
 
 }  // namespace
 }  // namespace hitch::control
+
+namespace hitch::control {
+namespace {
+
+TEST(MetricsAccumulator, SampleWallTimesAreSummarised) {
+  MetricsAccumulator acc;
+  for (int k = 1; k <= 5; ++k) {
+    MetricsSample s;
+    s.preparation_wall_s = 0.001 * k;
+    s.feedback_wall_s = 0.0001 * k;
+    acc.add(s);
+  }
+  const RunMetrics m = acc.summarize();
+  EXPECT_DOUBLE_EQ(m.preparation_wall.median_s, 0.003);
+  EXPECT_DOUBLE_EQ(m.feedback_wall.max_s, 0.0005);
+  EXPECT_DOUBLE_EQ(m.overall_wall.median_s, 0.0033);
+}
+
+TEST(EstimatorMetrics, MeansFinalsAbsoluteErrorsAndFailures) {
+  EstimatorMetricsAccumulator acc;
+  EstimatorSample a;
+  a.status = SolveStatus::kConverged;
+  a.estimate = {0.9, 0.8, 0.7};
+  a.truth = {1.0, 1.0, 1.0};
+  a.tractor_yaw_error_rad = -0.02;
+  a.trailer_yaw_error_rad = 0.01;
+  a.preparation_s = 0.002;
+  a.feedback_s = 0.001;
+  EstimatorSample b = a;
+  b.status = SolveStatus::kMaxIterations;
+  b.estimate = {1.1, 1.0, 0.9};
+  b.truth = {0.8, 0.8, 0.8};
+  b.tractor_yaw_error_rad = 0.04;
+  acc.add(a);
+  acc.add(b);
+  const EstimatorSummary s = acc.summarize("rti");
+  EXPECT_EQ(s.solver, "rti");
+  EXPECT_EQ(s.samples, 2);
+  EXPECT_EQ(s.failures, 1);
+  EXPECT_DOUBLE_EQ(s.mean_estimate.mu, 1.0);
+  EXPECT_DOUBLE_EQ(s.final_estimate.eta, 0.9);
+  EXPECT_DOUBLE_EQ(s.mean_truth.kappa, 0.9);
+  EXPECT_DOUBLE_EQ(s.final_truth.mu, 0.8);
+  EXPECT_DOUBLE_EQ(s.tractor_yaw_rad.mean, 0.03);  // mean of |-0.02| and |0.04|
+  EXPECT_DOUBLE_EQ(s.tractor_yaw_rad.max, 0.04);
+  EXPECT_DOUBLE_EQ(s.overall.median_s, 0.003);
+}
+
+}  // namespace
+}  // namespace hitch::control

@@ -15,20 +15,40 @@ void Agent::shift_plan() noexcept {
   if (plan_.valid) plan_.shift(definition_, data_);
 }
 
-AgentReport Agent::solve(const Clock* clock) noexcept {
+namespace {
+double now_s(const Clock* clock) noexcept { return clock != nullptr ? clock->now_s() : 0.0; }
+}  // namespace
+
+void Agent::prepare(const Clock* clock) noexcept {
+  if (!solver_->splits_phases()) clock = nullptr;  // nothing to time
+  const double t0 = now_s(clock);
+  prepared_ = solver_->prepare(data_, plan_);
+  preparation_s_ = now_s(clock) - t0;
+}
+
+AgentReport Agent::feedback(const Clock* clock) noexcept {
   AgentReport report;
   report.agent = id_;
-  const double t0 = clock != nullptr ? clock->now_s() : 0.0;
-  const SolveResult r = solver_->solve(data_, plan_);
-  const double t1 = clock != nullptr ? clock->now_s() : 0.0;
+  report.preparation_s = preparation_s_;
+  SolveResult r = prepared_;
+  if (solve_succeeded(prepared_.status)) {
+    // A one-shot backend (Ipopt) does all its work here: it is all feedback.
+    const double t0 = now_s(clock);
+    r = solver_->feedback(data_, plan_);
+    report.feedback_s = now_s(clock) - t0;
+  }
+  prepared_ = SolveResult{};
+  preparation_s_ = 0.0;
   report.status = r.status;
   report.iterations = r.iterations;
-  // A one-shot backend does all its work once the estimate is known: it is all feedback.
-  report.preparation_s = 0.0;
-  report.feedback_s = t1 - t0;
   report.overall_s = report.preparation_s + report.feedback_s;
   report.used_fallback = !solve_succeeded(r.status);
   return report;
+}
+
+AgentReport Agent::solve(const Clock* clock) noexcept {
+  prepare(clock);
+  return feedback(clock);
 }
 
 double Agent::first_input(int index) const noexcept {

@@ -6,29 +6,52 @@ namespace hitch::control {
 CentralizedController::CentralizedController(const HorizonOptions& horizon,
                                              const NmpcWeights& weights,
                                              const SteeringLimits& limits,
-                                             const SolverFactory& solvers, const Clock* clock)
+                                             const SolverFactory& solvers, const Clock* clock,
+                                             TaskRunner* /*runner: one agent*/)
     : horizon_(horizon),
       limits_(limits),
       clock_(clock),
       agent_(AgentId::kCentralized, make_centralized_ocp(horizon, weights, limits), solvers) {}
 
-void CentralizedController::reset() noexcept { agent_.reset(); }
+void CentralizedController::reset() noexcept {
+  agent_.reset();
+  prepared_ = false;
+}
 
-void CentralizedController::step(const ControllerInput& in, ControllerOutput& out) noexcept {
-  if (!detail::references_ok(in, horizon_.horizon_steps)) {
-    detail::hold_measured(in, limits_, out);
-    return;
-  }
-  agent_.shift_plan();
-  OcpData& d = agent_.data();
+namespace {
+/// Estimate and references of one sample into the centralized agent's data.
+void fill_sample(const ControllerInput& in, OcpData& d) noexcept {
   d.x0 = in.estimate;
-  d.model.slip = in.slip;
   detail::fill_body_reference(*in.tractor_reference, d.state_ref, kXt);
   detail::fill_body_reference(*in.trailer_reference, d.state_ref, kXi);
   detail::fill_input_reference(in.measured_steer_rad(kDeltaT), d.input_ref, 0);
   detail::fill_input_reference(in.measured_steer_rad(kDeltaI), d.input_ref, 1);
+}
+}  // namespace
 
-  const AgentReport report = agent_.solve(clock_);
+void CentralizedController::prepare(const ControllerInput& in) noexcept {
+  prepared_ = detail::references_ok(in, horizon_.horizon_steps);
+  if (!prepared_) return;
+  agent_.shift_plan();
+  OcpData& d = agent_.data();
+  d.model.slip = in.slip;
+  fill_sample(in, d);
+  const double t0 = clock_ != nullptr ? clock_->now_s() : 0.0;
+  agent_.prepare(clock_);
+  preparation_wall_s_ = clock_ != nullptr ? clock_->now_s() - t0 : 0.0;
+}
+
+void CentralizedController::feedback(const ControllerInput& in, ControllerOutput& out) noexcept {
+  if (!prepared_ || !detail::references_ok(in, horizon_.horizon_steps)) {
+    detail::hold_measured(in, limits_, out);
+    return;
+  }
+  prepared_ = false;
+  fill_sample(in, agent_.data());
+  const double t0 = clock_ != nullptr ? clock_->now_s() : 0.0;
+  const AgentReport report = agent_.feedback(clock_);
+  out.feedback_wall_s = clock_ != nullptr ? clock_->now_s() - t0 : 0.0;
+  out.preparation_wall_s = preparation_wall_s_;
   out.agents.items[0] = report;
   out.agents.count = 1;
   out.all_converged = !report.used_fallback;

@@ -24,13 +24,16 @@ std::optional<ControllerStructure> parse_controller_structure(std::string_view n
 
 std::string_view to_string(SolverKind k) noexcept {
   switch (k) {
+    case SolverKind::kRti: return "rti";
     case SolverKind::kIpopt: return "ipopt";
   }
   return "unknown";
 }
 
 std::optional<SolverKind> parse_solver_kind(std::string_view name) noexcept {
-  if (name == "ipopt") return SolverKind::kIpopt;
+  for (SolverKind k : {SolverKind::kRti, SolverKind::kIpopt}) {
+    if (name == to_string(k)) return k;
+  }
   return std::nullopt;
 }
 
@@ -49,6 +52,8 @@ void hold_measured(const ControllerInput& in, const SteeringLimits& limits,
   out.command.trailer_rad = clamp(in.measured_steer_rad(kDeltaI), limits.trailer_max_rad);
   out.agents.count = 0;
   out.all_converged = false;
+  out.preparation_wall_s = 0.0;
+  out.feedback_wall_s = 0.0;
 }
 }  // namespace detail
 
@@ -63,25 +68,36 @@ void ControllerOptions::validate() const {
         limits.trailer_max_rad < kPi / 2)) {
     throw std::invalid_argument("limits.trailer_max_rad must be in (0, pi/2)");
   }
+  if (solver != SolverKind::kRti && solver != SolverKind::kIpopt) {
+    throw std::invalid_argument("controller.solver is unknown");
+  }
   ipopt.validate();
+  rti.validate();
 }
 
-std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock) {
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock,
+                                            TaskRunner* runner) {
   options.validate();
-  const IpoptOptions ipopt = options.ipopt;
-  const SolverFactory solvers = [ipopt](const OcpDefinition& def) -> std::unique_ptr<OcpSolver> {
-    return std::make_unique<IpoptSolver>(def, ipopt);
-  };
+  SolverFactory solvers;
+  if (options.solver == SolverKind::kIpopt) {
+    const IpoptOptions ipopt = options.ipopt;
+    solvers = [ipopt](const OcpDefinition& def) -> std::unique_ptr<OcpSolver> {
+      return std::make_unique<IpoptSolver>(def, ipopt);
+    };
+  } else {
+    const RtiOptions rti = options.rti;
+    solvers = [rti](const OcpDefinition& def) { return make_rti_solver(def, rti); };
+  }
   switch (options.structure) {
     case ControllerStructure::kCentralized:
       return std::make_unique<CentralizedController>(options.horizon, options.weights,
-                                                     options.limits, solvers, clock);
+                                                     options.limits, solvers, clock, runner);
     case ControllerStructure::kDecentralized:
       return std::make_unique<DecentralizedController>(options.horizon, options.weights,
-                                                       options.limits, solvers, clock);
+                                                       options.limits, solvers, clock, runner);
     case ControllerStructure::kDistributed:
       return std::make_unique<DistributedController>(options.horizon, options.weights,
-                                                     options.limits, solvers, clock);
+                                                     options.limits, solvers, clock, runner);
   }
   throw std::invalid_argument("controller.structure is unknown");
 }

@@ -4,6 +4,7 @@
 
 #include "hitch/control/controllers/agent.hpp"
 #include "hitch/control/controllers/controller.hpp"
+#include "hitch/control/controllers/task_runner.hpp"
 
 namespace hitch::control::detail {
 
@@ -46,8 +47,58 @@ inline bool references_ok(const ControllerInput& in, int horizon_steps) noexcept
          in.trailer_reference->pose.cols() == horizon_steps + 1;
 }
 
+/// Runs `phase` on both agents: on two threads through `runner` when it is given and both
+/// solvers are concurrent(), else one after the other. Returns the wall time (0 without clock).
+template <class Phase>
+double run_on_both(Agent& first, Agent& second, TaskRunner* runner, const Clock* clock,
+                   Phase&& phase) noexcept {
+  const double t0 = clock != nullptr ? clock->now_s() : 0.0;
+  auto a = [&]() noexcept { phase(first); };
+  auto b = [&]() noexcept { phase(second); };
+  if (runner != nullptr && first.concurrent() && second.concurrent()) {
+    runner->run_both(TaskRef(a), TaskRef(b));
+  } else {
+    a();
+    b();
+  }
+  return clock != nullptr ? clock->now_s() - t0 : 0.0;
+}
+
+/// Feedback of both agents into out.agents, wall times and the convergence flag.
+inline void feedback_both(Agent& first, Agent& second, TaskRunner* runner, const Clock* clock,
+                          double preparation_wall_s, ControllerOutput& out) noexcept {
+  out.feedback_wall_s = run_on_both(first, second, runner, clock, [&](Agent& agent) noexcept {
+    out.agents.items[&agent == &first ? 0 : 1] = agent.feedback(clock);
+  });
+  out.agents.count = 2;
+  out.preparation_wall_s = preparation_wall_s;
+  out.all_converged = !out.agents.items[0].used_fallback && !out.agents.items[1].used_fallback;
+}
+
 /// When the inputs are unusable: hold the measured angles (clamped, finite) and report it.
 void hold_measured(const ControllerInput& in, const SteeringLimits& limits,
                    ControllerOutput& out) noexcept;
+
+/// The feedback phase of a two-agent structure: checks that it was prepared, refreshes the
+/// agents' data with `fill(input, tractor_data, trailer_data)`, runs both feedbacks and writes
+/// the commands (each agent's first input) and the predictions (the tractor's body from row
+/// `tractor_row` of its plan, the trailer's from row 0 of the trailer agent's plan).
+template <class Fill>
+void feedback_pair(bool& prepared, int horizon_steps, const SteeringLimits& limits, Agent& tractor,
+                   int tractor_row, Agent& trailer, TaskRunner* runner, const Clock* clock,
+                   double preparation_wall_s, const ControllerInput& in, ControllerOutput& out,
+                   Fill&& fill) noexcept {
+  if (!prepared || !references_ok(in, horizon_steps)) {
+    hold_measured(in, limits, out);
+    return;
+  }
+  prepared = false;
+  fill(in, tractor.data(), trailer.data());
+  feedback_both(tractor, trailer, runner, clock, preparation_wall_s, out);
+  out.command.tractor_rad = tractor.first_input(0);
+  out.command.trailer_rad = trailer.first_input(0);
+  copy_prediction(tractor, tractor_row, *in.tractor_reference, out.predicted_tractor_m);
+  copy_prediction(trailer, 0, *in.trailer_reference, out.predicted_trailer_m);
+}
 
 }  // namespace hitch::control::detail

@@ -6,10 +6,12 @@ namespace hitch::control {
 DecentralizedController::DecentralizedController(const HorizonOptions& horizon,
                                                  const NmpcWeights& weights,
                                                  const SteeringLimits& limits,
-                                                 const SolverFactory& solvers, const Clock* clock)
+                                                 const SolverFactory& solvers, const Clock* clock,
+                                                 TaskRunner* runner)
     : horizon_(horizon),
       limits_(limits),
       clock_(clock),
+      runner_(runner),
       tractor_(AgentId::kDecentralizedTractor,
                make_decentralized_tractor_ocp(horizon, weights, limits), solvers),
       trailer_(AgentId::kDecentralizedTrailer,
@@ -18,37 +20,39 @@ DecentralizedController::DecentralizedController(const HorizonOptions& horizon,
 void DecentralizedController::reset() noexcept {
   tractor_.reset();
   trailer_.reset();
+  prepared_ = false;
 }
 
-void DecentralizedController::step(const ControllerInput& in, ControllerOutput& out) noexcept {
-  if (!detail::references_ok(in, horizon_.horizon_steps)) {
-    detail::hold_measured(in, limits_, out);
-    return;
-  }
-  tractor_.shift_plan();
-  trailer_.shift_plan();
-
-  OcpData& t = tractor_.data();
+namespace {
+/// Estimates and references of one sample into the two agents' data.
+void fill_sample(const ControllerInput& in, OcpData& t, OcpData& i) noexcept {
   t.x0 = in.estimate.segment<3>(kXt);
-  t.model.slip = in.slip;
   detail::fill_body_reference(*in.tractor_reference, t.state_ref, 0);
   detail::fill_input_reference(in.measured_steer_rad(kDeltaT), t.input_ref, 0);
-
-  OcpData& i = trailer_.data();
   i.x0 = in.estimate.segment<3>(kXi);
-  i.model.slip = in.slip;
-  i.stage_params.row(0).setConstant(in.estimate(kPsiT));  // beta with psi_t held (SPEC 4)
   detail::fill_body_reference(*in.trailer_reference, i.state_ref, 0);
   detail::fill_input_reference(in.measured_steer_rad(kDeltaI), i.input_ref, 0);
+}
+}  // namespace
 
-  out.agents.items[0] = tractor_.solve(clock_);
-  out.agents.items[1] = trailer_.solve(clock_);
-  out.agents.count = 2;
-  out.all_converged = !out.agents.items[0].used_fallback && !out.agents.items[1].used_fallback;
-  out.command.tractor_rad = tractor_.first_input(0);
-  out.command.trailer_rad = trailer_.first_input(0);
-  detail::copy_prediction(tractor_, 0, *in.tractor_reference, out.predicted_tractor_m);
-  detail::copy_prediction(trailer_, 0, *in.trailer_reference, out.predicted_trailer_m);
+void DecentralizedController::prepare(const ControllerInput& in) noexcept {
+  prepared_ = detail::references_ok(in, horizon_.horizon_steps);
+  if (!prepared_) return;
+  tractor_.shift_plan();
+  trailer_.shift_plan();
+  OcpData& t = tractor_.data();
+  OcpData& i = trailer_.data();
+  t.model.slip = in.slip;
+  i.model.slip = in.slip;
+  i.stage_params.row(0).setConstant(in.estimate(kPsiT));  // beta with psi_t held (SPEC 4)
+  fill_sample(in, t, i);
+  preparation_wall_s_ = detail::run_on_both(tractor_, trailer_, runner_, clock_,
+                                            [this](Agent& a) noexcept { a.prepare(clock_); });
+}
+
+void DecentralizedController::feedback(const ControllerInput& in, ControllerOutput& out) noexcept {
+  detail::feedback_pair(prepared_, horizon_.horizon_steps, limits_, tractor_, 0, trailer_, runner_,
+                        clock_, preparation_wall_s_, in, out, fill_sample);
 }
 
 }  // namespace hitch::control

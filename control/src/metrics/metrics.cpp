@@ -50,6 +50,9 @@ ErrorStats MetricsAccumulator::ErrorAccumulator::stats() const noexcept {
 
 MetricsAccumulator::MetricsAccumulator(const SteeringLimits& limits, std::size_t expected_samples)
     : limits_(limits) {
+  wall_.preparation_s.reserve(expected_samples);
+  wall_.feedback_s.reserve(expected_samples);
+  wall_.overall_s.reserve(expected_samples);
   for (auto& series : series_) {
     series.preparation_s.reserve(expected_samples);
     series.feedback_s.reserve(expected_samples);
@@ -62,6 +65,9 @@ void MetricsAccumulator::add(const MetricsSample& sample) {
   (sample.tractor_on_curve ? tractor_curved_ : tractor_straight_).add(sample.tractor_error_m);
   (sample.trailer_on_curve ? trailer_curved_ : trailer_straight_).add(sample.trailer_error_m);
   if (!command_within_limits(sample.command, limits_)) ++bound_violations_;
+  wall_.preparation_s.push_back(sample.preparation_wall_s);
+  wall_.feedback_s.push_back(sample.feedback_wall_s);
+  wall_.overall_s.push_back(sample.preparation_wall_s + sample.feedback_wall_s);
 
   const int count = std::clamp(sample.agents.count, 0, kMaxAgentsPerController);
   for (int k = 0; k < count; ++k) {
@@ -90,6 +96,9 @@ RunMetrics MetricsAccumulator::summarize() const {
   out.solver_failures = solver_failures_;
   out.fallback_commands = fallback_commands_;
   out.bound_violations = bound_violations_;
+  out.preparation_wall = timing_stats(wall_.preparation_s);
+  out.feedback_wall = timing_stats(wall_.feedback_s);
+  out.overall_wall = timing_stats(wall_.overall_s);
 
   out.timing.reserve(static_cast<std::size_t>(agents_seen_));
   for (std::size_t j = 0; j < static_cast<std::size_t>(agents_seen_); ++j) {
@@ -112,6 +121,9 @@ void MetricsAccumulator::clear() {
   tractor_curved_ = {};
   trailer_straight_ = {};
   trailer_curved_ = {};
+  wall_.preparation_s.clear();
+  wall_.feedback_s.clear();
+  wall_.overall_s.clear();
   for (auto& series : series_) {
     series.preparation_s.clear();
     series.feedback_s.clear();

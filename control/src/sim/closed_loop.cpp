@@ -9,6 +9,18 @@
 
 namespace hitch::control {
 
+namespace {
+/// The estimator runs at the control rate and assumes the plant's kinematics (eq. 1 only in
+/// the `ideal` scenario; the exact chain, as on the real vehicle, everywhere else).
+MheOptions estimator_options(const ClosedLoopOptions& o) {
+  MheOptions m = o.estimator;
+  m.sample_time_s = o.controller.horizon.dt_s;
+  m.model = o.scenario.kinematics == PlantKinematics::kPredictionModel ? MheModel::kPaperModel
+                                                                       : MheModel::kExactChain;
+  return m;
+}
+}  // namespace
+
 void ClosedLoopOptions::validate() const {
   scenario.validate();
   controller.validate();
@@ -16,12 +28,31 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("run.laps must be finite and in (0, 1000]");
   }
   if (!std::isfinite(start_s_m)) throw std::invalid_argument("run.start_s_m must be finite");
+  estimator_options(*this).validate();
 }
 
 namespace {
 
 /// Nearest-point distance of a true body point, tracked with its own window so that the metric
 /// does not depend on the noisy measurement the controller used.
+/// Wraps an angle difference to (-pi, pi].
+double wrap_rad(double a) noexcept { return std::remainder(a, 2.0 * kPi); }
+
+/// The estimator's errors against the plant, for the run's estimator statistics.
+EstimatorSample estimator_sample(const MheEstimate& e, const PlantState& truth) noexcept {
+  EstimatorSample s;
+  s.preparation_s = e.preparation_s;
+  s.feedback_s = e.feedback_s;
+  s.status = e.status;
+  s.estimate = e.slip;
+  s.truth = truth.slip;
+  s.tractor_yaw_error_rad = wrap_rad(e.state(kPsiT) - truth.x(kPsiT));
+  s.trailer_yaw_error_rad = wrap_rad(e.state(kPsiI) - truth.x(kPsiI));
+  s.tractor_position_error_m = std::hypot(e.state(kXt) - truth.x(kXt), e.state(kYt) - truth.x(kYt));
+  s.trailer_position_error_m = std::hypot(e.state(kXi) - truth.x(kXi), e.state(kYi) - truth.x(kYi));
+  return s;
+}
+
 struct TruthProjector {
   const Path& path;
   double s_hint_m;
@@ -35,7 +66,7 @@ struct TruthProjector {
 }  // namespace
 
 ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* clock,
-                                 SampleObserver* observer) {
+                                 SampleObserver* observer, TaskRunner* runner) {
   options.validate();
   const std::shared_ptr<const Path> path =
       options.path ? options.path : std::make_shared<const Path>(make_figure_eight());
@@ -63,7 +94,18 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
   PlantSimulator plant(options.scenario, options.seed);
   plant.reset(Pose2{start.x_m, start.y_m, start.tangent_rad}, start.tangent_rad);
 
-  std::unique_ptr<Controller> controller = make_controller(options.controller, clock);
+  ModelParameters nominal;
+  nominal.geometry = options.scenario.geometry;
+  nominal.speed_mps = speed_mps;
+  MovingHorizonEstimator estimator(nominal, estimator_options(options));
+  State prior;
+  prior << start.x_m, start.y_m, start.tangent_rad,
+      start.x_m - behind_m * std::cos(start.tangent_rad),
+      start.y_m - behind_m * std::sin(start.tangent_rad), start.tangent_rad;
+  estimator.reset(prior, SlipParameters{});
+  EstimatorMetricsAccumulator estimator_metrics;
+
+  std::unique_ptr<Controller> controller = make_controller(options.controller, clock, runner);
   ControllerOutput output(h.horizon_steps);
   MetricsAccumulator metrics(options.controller.limits);
 
@@ -75,11 +117,13 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
   SampleRecord rec;
   for (int k = 0; k < max_samples; ++k) {
     const PlantMeasurement meas = plant.measure();
+    estimator.prepare(clock);
+    const MheEstimate& est = estimator.feedback(
+        MheMeasurement{meas.tractor_position_m, meas.trailer_position_m, meas.steer_rad}, clock);
     ControllerInput in;
-    in.estimate << meas.tractor_position_m, meas.tractor_yaw_rad, meas.trailer_position_m,
-        meas.trailer_yaw_rad;
+    in.estimate = est.state;  // the measured yaws are not used (SPEC 5)
     in.measured_steer_rad = meas.steer_rad;
-    in.slip = SlipParameters{};  // nominal until the estimator exists
+    in.slip = est.slip;
     tractor_tracker.update(in.estimate(kXt), in.estimate(kYt), in.estimate(kPsiT), tractor_ref);
     trailer_tracker.update(in.estimate(kXi), in.estimate(kYi), in.estimate(kPsiI), trailer_ref);
     in.tractor_reference = &tractor_ref;
@@ -90,6 +134,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
       break;
     }
 
+    estimator_metrics.add(estimator_sample(est, plant.state()));  // counted like the samples
     controller->step(in, output);
 
     // Metrics on the true state at the time of the measurement.
@@ -103,6 +148,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
     ms.trailer_on_curve = std::abs(pi.point.curvature_per_m) > kCurvedThresholdPerM;
     ms.command = output.command;
     ms.agents = output.agents;
+    ms.preparation_wall_s = output.preparation_wall_s;
+    ms.feedback_wall_s = output.feedback_wall_s;
     metrics.add(ms);
 
     if (observer != nullptr) {
@@ -112,6 +159,10 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
       rec.estimate = in.estimate;
       rec.measured_steer_rad = in.measured_steer_rad;
       rec.true_slip = plant.state().slip;
+      rec.estimated_slip = est.slip;
+      rec.estimator_status = est.status;
+      rec.estimator_preparation_s = est.preparation_s;
+      rec.estimator_feedback_s = est.feedback_s;
       rec.tractor_reference = {tractor_ref.pose(0, 0), tractor_ref.pose(1, 0),
                                tractor_ref.pose(2, 0)};
       rec.trailer_reference = {trailer_ref.pose(0, 0), trailer_ref.pose(1, 0),
@@ -122,6 +173,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
       rec.trailer_on_curve = ms.trailer_on_curve;
       rec.command = output.command;
       rec.agents = output.agents;
+      rec.preparation_wall_s = output.preparation_wall_s;
+      rec.feedback_wall_s = output.feedback_wall_s;
     }
     plant.step(output.command, h.dt_s);
     if (observer != nullptr) {
@@ -134,6 +187,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
   result.summary.scenario = options.scenario.name;
   result.summary.seed = options.seed;
   result.summary.metrics = metrics.summarize();
+  result.summary.estimator = estimator_metrics.summarize(
+      options.estimator.solver == MheSolverKind::kIpopt ? "ipopt" : "rti");
   return result;
 }
 

@@ -14,15 +14,18 @@
 #include <stdexcept>
 #include <vector>
 
+#include "solvers/ipopt_lock.hpp"
+
 namespace hitch::control {
 
-namespace {
-
-/// Ipopt 3.11 + MUMPS crash when used from two threads at once (NOTES.md): one lock for all.
-std::mutex& ipopt_mutex() {
+std::mutex& detail::ipopt_mutex() {
   static std::mutex m;
   return m;
 }
+
+namespace {
+
+using detail::ipopt_mutex;
 
 using Ipopt::Index;
 using Ipopt::Number;

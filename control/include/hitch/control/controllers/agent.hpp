@@ -32,8 +32,18 @@ class Agent {
   /// Moves the plan one sample forward (done once per sample, before solve() and before the
   /// other agent reads this plan). No-op without a valid plan.
   void shift_plan() noexcept;
-  /// Solves with the shifted plan as warm start; times the solve with `clock` (may be null).
+  /// Preparation phase of the solver (RTI: linearise and factorise around the shifted plan) on
+  /// the data filled so far; timed with `clock` (may be null). Safe to run concurrently with
+  /// the other agent's phases when the solver is concurrent().
+  void prepare(const Clock* clock) noexcept;
+  /// Feedback phase once data().x0 holds the estimate. The report covers both phases of this
+  /// sample; without a successful prepare() since the last feedback, the solver is not called
+  /// and the report says why (the plan then stays the shifted one: a fallback).
+  AgentReport feedback(const Clock* clock) noexcept;
+  /// prepare() then feedback().
   AgentReport solve(const Clock* clock) noexcept;
+  /// True when the solver may run concurrently with another agent's solver.
+  bool concurrent() const noexcept { return solver_->concurrent(); }
   /// First input of the plan, or the first input reference without a valid plan.
   double first_input(int index) const noexcept;
   void reset() noexcept;
@@ -44,6 +54,8 @@ class Agent {
   std::unique_ptr<OcpSolver> solver_;
   OcpData data_;
   OcpSolution plan_;
+  SolveResult prepared_;  ///< Outcome of the last prepare(); kNotRun once consumed.
+  double preparation_s_ = 0.0;
 };
 
 }  // namespace hitch::control

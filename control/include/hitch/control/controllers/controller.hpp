@@ -43,6 +43,10 @@ struct ControllerOutput {
   AgentReports agents;
   /// True when every agent's command comes from a successful solve this sample.
   bool all_converged = false;
+  /// Wall time of the two phases of this sample over all its agents, s (with two agents on two
+  /// threads this is less than the sum of their times; 0 without a clock).
+  double preparation_wall_s = 0.0;
+  double feedback_wall_s = 0.0;
   /// Predicted positions of the tractor and trailer over the horizon (rows x_m, y_m).
   Eigen::Matrix<double, 2, Eigen::Dynamic> predicted_tractor_m;
   Eigen::Matrix<double, 2, Eigen::Dynamic> predicted_trailer_m;
@@ -56,10 +60,21 @@ class Controller {
   virtual int horizon_steps() const noexcept = 0;
   /// Forgets every plan (the next sample cold-starts).
   virtual void reset() noexcept = 0;
-  /// Computes the command for this sample. Never throws. If an agent's solve fails, its part of
-  /// the command comes from its shifted previous plan (AgentReport::used_fallback); without any
-  /// plan it holds the measured steering angle. Non-finite values never leave this function.
-  virtual void step(const ControllerInput& input, ControllerOutput& output) noexcept = 0;
+  /// Preparation phase of the sample: shifts the plans, takes references, slip and the other
+  /// agent's plan from `predicted`, and prepares the solvers. `predicted.estimate` is only a
+  /// guess of the state at feedback time (used for cold starts). Never throws.
+  virtual void prepare(const ControllerInput& predicted) noexcept = 0;
+  /// Feedback phase: takes the estimate and the (possibly refreshed) references from `input`
+  /// and computes the command. Never throws. If an agent's solve fails, its part of the command
+  /// comes from its shifted previous plan (AgentReport::used_fallback); without any plan it
+  /// holds the measured steering angle. Non-finite values never leave this function.
+  virtual void feedback(const ControllerInput& input, ControllerOutput& output) noexcept = 0;
+  /// prepare(input) then feedback(input, output): one sample when the estimate is available at
+  /// once (the simulator).
+  void step(const ControllerInput& input, ControllerOutput& output) noexcept {
+    prepare(input);
+    feedback(input, output);
+  }
 };
 
 }  // namespace hitch::control

@@ -8,8 +8,10 @@
 
 #include "hitch/control/controllers/agent.hpp"
 #include "hitch/control/controllers/controller.hpp"
+#include "hitch/control/controllers/task_runner.hpp"
 #include "hitch/control/ocp/agent_ocps.hpp"
 #include "hitch/control/solvers/ipopt_solver.hpp"
+#include "hitch/control/solvers/rti_solver.hpp"
 
 namespace hitch::control {
 
@@ -18,13 +20,14 @@ class CentralizedController final : public Controller {
  public:
   CentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
                         const SteeringLimits& limits, const SolverFactory& solvers,
-                        const Clock* clock);
+                        const Clock* clock, TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kCentralized;
   }
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
-  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  void prepare(const ControllerInput& predicted) noexcept override;
+  void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
   /// Read access for inspection and tests.
   const Agent& agent() const noexcept { return agent_; }
 
@@ -32,6 +35,8 @@ class CentralizedController final : public Controller {
   HorizonOptions horizon_;
   SteeringLimits limits_;
   const Clock* clock_;
+  bool prepared_ = false;
+  double preparation_wall_s_ = 0.0;
   Agent agent_;
 };
 
@@ -41,13 +46,14 @@ class DecentralizedController final : public Controller {
  public:
   DecentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
                           const SteeringLimits& limits, const SolverFactory& solvers,
-                          const Clock* clock);
+                          const Clock* clock, TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kDecentralized;
   }
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
-  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  void prepare(const ControllerInput& predicted) noexcept override;
+  void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
   /// Read access for inspection and tests.
   const Agent& tractor_agent() const noexcept { return tractor_; }
   const Agent& trailer_agent() const noexcept { return trailer_; }
@@ -56,6 +62,9 @@ class DecentralizedController final : public Controller {
   HorizonOptions horizon_;
   SteeringLimits limits_;
   const Clock* clock_;
+  TaskRunner* runner_;
+  bool prepared_ = false;
+  double preparation_wall_s_ = 0.0;
   Agent tractor_;
   Agent trailer_;
 };
@@ -67,13 +76,14 @@ class DistributedController final : public Controller {
  public:
   DistributedController(const HorizonOptions& horizon, const NmpcWeights& weights,
                         const SteeringLimits& limits, const SolverFactory& solvers,
-                        const Clock* clock);
+                        const Clock* clock, TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kDistributed;
   }
   int horizon_steps() const noexcept override { return horizon_.horizon_steps; }
   void reset() noexcept override;
-  void step(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  void prepare(const ControllerInput& predicted) noexcept override;
+  void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
   /// Read access for inspection and tests.
   const Agent& tractor_agent() const noexcept { return tractor_; }
   const Agent& trailer_agent() const noexcept { return trailer_; }
@@ -82,12 +92,18 @@ class DistributedController final : public Controller {
   HorizonOptions horizon_;
   SteeringLimits limits_;
   const Clock* clock_;
+  TaskRunner* runner_;
+  bool prepared_ = false;
+  double preparation_wall_s_ = 0.0;
   Agent tractor_;
   Agent trailer_;
 };
 
 /// Which backend solves the agents' OCPs.
-enum class SolverKind : std::uint8_t { kIpopt };
+enum class SolverKind : std::uint8_t {
+  kRti,    ///< Real-time iteration (solvers/rti_solver.hpp): the real-time path, the default.
+  kIpopt,  ///< Ipopt to convergence (solvers/ipopt_solver.hpp): the reference.
+};
 std::string_view to_string(SolverKind k) noexcept;
 std::optional<SolverKind> parse_solver_kind(std::string_view name) noexcept;
 
@@ -98,13 +114,16 @@ struct ControllerOptions {
   HorizonOptions horizon;
   NmpcWeights weights;
   SteeringLimits limits;
-  SolverKind solver = SolverKind::kIpopt;
+  SolverKind solver = SolverKind::kRti;
   IpoptOptions ipopt;
+  RtiOptions rti;
   void validate() const;
 };
 
-/// Builds the controller (validates first). `clock` may be null (times are then 0) and must
-/// outlive the controller.
-std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock);
+/// Builds the controller (validates first). `clock` may be null (times are then 0); `runner`
+/// may be null (agents run one after the other) and is used only with a backend whose solvers
+/// may run concurrently (RTI, not Ipopt). Both must outlive the controller.
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock,
+                                            TaskRunner* runner = nullptr);
 
 }  // namespace hitch::control

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hitch/control/controllers/agent_report.hpp"
+#include "hitch/control/solvers/solve_status.hpp"
 #include "hitch/control/types.hpp"
 
 namespace hitch::control {
@@ -73,6 +74,9 @@ struct RunMetrics {
   /// Samples whose command exceeds SteeringLimits by more than kBoundToleranceRad in magnitude
   /// on either actuator, or has a non-finite component (counted once per sample).
   int bound_violations = 0;
+  /// Wall time of the whole sample's phases over its agents (with two agents on two threads
+  /// less than the sum of their times), s.
+  TimingStats preparation_wall, feedback_wall, overall_wall;
 };
 
 /// One closed-loop sample. Errors are Euclidean: the distance of each body's TRUE point (tractor
@@ -80,12 +84,14 @@ struct RunMetrics {
 /// that body's reference point is on a curved part (|curvature| > kCurvedThresholdPerM). The
 /// command is the one sent to the actuators (rad); `agents` are that sample's agent reports.
 struct MetricsSample {
-  double tractor_error_m = 0.0;   ///< Tractor Euclidean error, m (>= 0).
-  bool tractor_on_curve = false;  ///< Tractor reference point is on a curve.
-  double trailer_error_m = 0.0;   ///< Trailer Euclidean error, m (>= 0).
-  bool trailer_on_curve = false;  ///< Trailer reference point is on a curve.
-  SteeringCommand command;        ///< Command sent, rad.
-  AgentReports agents;            ///< Per-agent status and timing of this sample.
+  double tractor_error_m = 0.0;     ///< Tractor Euclidean error, m (>= 0).
+  bool tractor_on_curve = false;    ///< Tractor reference point is on a curve.
+  double trailer_error_m = 0.0;     ///< Trailer Euclidean error, m (>= 0).
+  bool trailer_on_curve = false;    ///< Trailer reference point is on a curve.
+  SteeringCommand command;          ///< Command sent, rad.
+  AgentReports agents;              ///< Per-agent status and timing of this sample.
+  double preparation_wall_s = 0.0;  ///< Wall time of the preparation phase (all agents), s.
+  double feedback_wall_s = 0.0;     ///< Wall time of the feedback phase (all agents), s.
 };
 
 /// Accumulates MetricsSample values over a run and summarises them. Error statistics are kept as
@@ -130,6 +136,7 @@ class MetricsAccumulator {
   int samples_ = 0;
   ErrorAccumulator tractor_straight_, tractor_curved_, trailer_straight_, trailer_curved_;
   std::array<TimingSeries, kAgentCount> series_;  ///< Indexed by AgentId.
+  TimingSeries wall_;                             ///< Whole-sample wall times.
   std::array<AgentId, kAgentCount> order_{};      ///< Agents in order of first appearance.
   int agents_seen_ = 0;
   int solver_failures_ = 0;
@@ -149,13 +156,70 @@ class MetricsAccumulator {
 [[nodiscard]] bool command_within_limits(const SteeringCommand& command,
                                          const SteeringLimits& limits) noexcept;
 
+// ---- The estimator (its accumulator is in estimator_metrics.cpp) ----
+
+/// One sample of the estimator. Errors are estimate minus truth (yaw errors wrapped to
+/// (-pi, pi]).
+struct EstimatorSample {
+  double preparation_s = 0.0;
+  double feedback_s = 0.0;
+  SolveStatus status = SolveStatus::kNotRun;
+  SlipParameters estimate;
+  SlipParameters truth;
+  double tractor_yaw_error_rad = 0.0;
+  double trailer_yaw_error_rad = 0.0;
+  double tractor_position_error_m = 0.0;
+  double trailer_position_error_m = 0.0;
+};
+
+/// Mean of |error| and max |error| of one estimated quantity.
+struct AbsErrorStats {
+  double mean = 0.0;
+  double max = 0.0;
+};
+
+struct EstimatorSummary {
+  std::string solver;  ///< "rti" or "ipopt"; empty when the run had no estimator.
+  int samples = 0;
+  int failures = 0;  ///< Samples whose status is not solve_succeeded().
+  TimingStats preparation, feedback, overall;
+  SlipParameters final_estimate, mean_estimate;  ///< Last sample's and run mean.
+  SlipParameters final_truth, mean_truth;        ///< The plant's, same statistics.
+  AbsErrorStats tractor_yaw_rad, trailer_yaw_rad;
+  AbsErrorStats tractor_position_m, trailer_position_m;
+};
+
+/// Collects EstimatorSamples. add() does not allocate within `expected_samples`.
+class EstimatorMetricsAccumulator {
+ public:
+  explicit EstimatorMetricsAccumulator(std::size_t expected_samples = 2048);
+  void add(const EstimatorSample& sample);
+  /// Allocates (sorts copies of the timing series).
+  [[nodiscard]] EstimatorSummary summarize(const std::string& solver) const;
+
+ private:
+  struct Abs {
+    double sum = 0.0;
+    double max = 0.0;
+    void add(double error) noexcept;
+    [[nodiscard]] AbsErrorStats stats(int samples) const noexcept;
+  };
+  std::vector<double> preparation_s_, feedback_s_, overall_s_;
+  int samples_ = 0;
+  int failures_ = 0;
+  SlipParameters sum_estimate_{0.0, 0.0, 0.0}, sum_truth_{0.0, 0.0, 0.0};
+  SlipParameters last_estimate_, last_truth_;
+  Abs tractor_yaw_, trailer_yaw_, tractor_position_, trailer_position_;
+};
+
 /// Identification and metrics of one run, as written to JSON and served over HTTP.
 struct RunSummary {
-  std::string controller;  ///< "centralized", "decentralized" or "distributed".
-  std::string solver;      ///< Solver backend, e.g. "ipopt".
-  std::string scenario;    ///< Scenario name, e.g. "wet-grass".
-  std::uint64_t seed = 0;  ///< Random seed of the scenario.
-  RunMetrics metrics;      ///< The run's statistics.
+  std::string controller;      ///< "centralized", "decentralized" or "distributed".
+  std::string solver;          ///< Solver backend, e.g. "ipopt".
+  std::string scenario;        ///< Scenario name, e.g. "wet-grass".
+  std::uint64_t seed = 0;      ///< Random seed of the scenario.
+  RunMetrics metrics;          ///< The run's statistics.
+  EstimatorSummary estimator;  ///< The state and slip estimator's statistics.
 };
 
 /// One row of the paper's Table I (field test, bumpy wet grass): mean Euclidean errors, m.

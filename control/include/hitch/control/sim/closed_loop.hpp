@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "hitch/control/controllers/nmpc_controllers.hpp"
+#include "hitch/control/estimator/moving_horizon_estimator.hpp"
 #include "hitch/control/metrics/metrics.hpp"
 #include "hitch/control/path/path.hpp"
 #include "hitch/control/sim/scenario.hpp"
@@ -22,8 +23,12 @@ struct ClosedLoopOptions {
   ControllerOptions controller;      ///< Structure, horizon, weights, solver.
   std::shared_ptr<const Path> path;  ///< Null: the default figure-8 (SPEC 3).
   double start_s_m = 5.0;  ///< Tractor starts on the path at this arc length, aligned with it.
-  /// Until an estimator exists (a later issue) the estimate is the measurement: GNSS positions
-  /// and yaws with the scenario's noise (default sigma 1 deg).
+  /// The moving horizon estimator that gives the controllers their state and slip estimate
+  /// from the GNSS positions and measured steering angles (yaws are not measured, SPEC 5). Its
+  /// sample_time_s is replaced by controller.horizon.dt_s (it runs at the control rate) and
+  /// its model by the scenario's plant kinematics (MheModel); it starts from the planned start
+  /// pose and nominal slip.
+  MheOptions estimator;
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -37,6 +42,10 @@ struct SampleRecord {
   Input true_steer_rad = Input::Zero();      ///< Actual actuator angles after the step.
   Input measured_steer_rad = Input::Zero();  ///< What the controller saw.
   SlipParameters true_slip;
+  SlipParameters estimated_slip;  ///< What the controller used.
+  SolveStatus estimator_status = SolveStatus::kNotRun;
+  double estimator_preparation_s = 0.0;
+  double estimator_feedback_s = 0.0;
   Pose2 tractor_reference;  ///< First reference point of each body (k = 0).
   Pose2 trailer_reference;
   double tractor_error_m = 0.0;  ///< Euclidean error of the true tractor point.
@@ -45,6 +54,8 @@ struct SampleRecord {
   bool trailer_on_curve = false;
   SteeringCommand command;
   AgentReports agents;
+  double preparation_wall_s = 0.0;  ///< Wall time of the controller's phases (both agents).
+  double feedback_wall_s = 0.0;
 };
 
 /// Receives every sample of a run (e.g. to write CSV). Called on the caller's thread.
@@ -60,8 +71,9 @@ struct ClosedLoopResult {
   double final_progress_m = 0.0;
 };
 
-/// Runs one closed loop. Validates options first (std::invalid_argument). `clock` may be null.
+/// Runs one closed loop. Validates options first (std::invalid_argument). `clock` may be null;
+/// `runner` (may be null: sequential) runs the two agents of a structure, see make_controller().
 ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* clock,
-                                 SampleObserver* observer = nullptr);
+                                 SampleObserver* observer = nullptr, TaskRunner* runner = nullptr);
 
 }  // namespace hitch::control

@@ -1,0 +1,25 @@
+# Profiling and micro-benchmark programs (docs/benchmarks.md, "Real-time iteration"). Built with
+# the project, never run by ctest: timings on a shared machine are not test conditions.
+
+# hitch_step_profile: the centralized RTI closed loop for callgrind (deploy/callgrind-step.sh).
+# It needs valgrind's client-request header; without it the program is not built.
+find_path(HITCH_CALLGRIND_INCLUDE_DIR valgrind/callgrind.h)
+if(HITCH_CALLGRIND_INCLUDE_DIR)
+  add_executable(hitch_step_profile step_profile.cpp)
+  target_include_directories(hitch_step_profile SYSTEM PRIVATE ${HITCH_CALLGRIND_INCLUDE_DIR})
+  target_link_libraries(hitch_step_profile PRIVATE hitch::control hitch::warnings)
+else()
+  message(STATUS "valgrind/callgrind.h not found: hitch_step_profile is not built "
+                 "(apt-get install valgrind)")
+endif()
+
+# hitch_micro_bench: Google Benchmark of the RTI phases and of the agents' thread hand-off.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(hitch_micro_bench micro_bench.cpp)
+  target_link_libraries(hitch_micro_bench PRIVATE hitch_app_lib benchmark::benchmark
+                                                  hitch::warnings)
+else()
+  message(STATUS "Google Benchmark not found: hitch_micro_bench is not built "
+                 "(apt-get install libbenchmark-dev)")
+endif()
