@@ -1,9 +1,11 @@
 # The hitch executable: the only place where components are wired together.
 add_library(hitch_app_lib STATIC
   bench.cpp
+  bench_report.cpp
   cli.cpp
   csv_writer.cpp
   summary_json.cpp
+  summary_tables.cpp
   thread_pair_runner.cpp
 )
 target_compile_features(hitch_app_lib PUBLIC cxx_std_20)

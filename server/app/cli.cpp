@@ -228,6 +228,10 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--qp", a.qp, "QP method of the rti solver: " + join(qp_names()))
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--estimator", a.estimator,
+                 "Moving horizon estimator's solver: rti (real time), ipopt (reference)")
+      ->capture_default_str()
+      ->type_name("NAME");
   cmd.add_option("--hessian", a.hessian, "Ipopt Hessian: gauss-newton, exact")
       ->capture_default_str()
       ->type_name("NAME");
@@ -273,6 +277,13 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
   const auto qp = control::parse_rti_qp_method(args.qp);
   if (!qp) unknown("--qp", "QP method", args.qp, qp_names());
   o.controller.rti.qp = *qp;
+  if (args.estimator == "rti") {
+    o.estimator.solver = control::MheSolverKind::kRti;
+  } else if (args.estimator == "ipopt") {
+    o.estimator.solver = control::MheSolverKind::kIpopt;
+  } else {
+    unknown("--estimator", "estimator solver", args.estimator, {"rti", "ipopt"});
+  }
   check_agent_threads(args.agent_threads);
   if (!std::isfinite(args.laps) || args.laps <= 0.0 || args.laps > 1000.0) {
     throw std::invalid_argument("--laps must be finite and in (0, 1000] (got " + num(args.laps) +

@@ -46,8 +46,11 @@ struct RunArgs {
   double laps = 1.0;       ///< --laps: figure-8 laps to drive, in (0, 1000].
   int horizon_steps = control::HorizonOptions{}.horizon_steps;  ///< --horizon: N >= 1.
   double dt_s = control::HorizonOptions{}.dt_s;                 ///< --dt: sample time Ts, s; > 0.
-  std::string solver = "rti";            ///< --solver: "rti" (real-time iteration) or "ipopt".
-  std::string qp = "riccati";            ///< --qp: the RTI's QP method, "riccati" or "condensed".
+  std::string solver = "rti";  ///< --solver: "rti" (real-time iteration) or "ipopt".
+  std::string qp = "riccati";  ///< --qp: the RTI's QP method, "riccati" or "condensed".
+  /// --estimator: the moving horizon estimator's solver, "rti" (real-time Gauss-Newton) or
+  /// "ipopt" (the same NLP to convergence, the reference).
+  std::string estimator = "rti";
   std::string hessian = "gauss-newton";  ///< --hessian: Ipopt's Hessian, or "exact".
   /// --agent-threads: 1, or 2 to run the two agents of a structure on two threads
   /// (ThreadPairRunner; used by the rti solver only, Ipopt is not thread-safe).

@@ -174,8 +174,8 @@ TEST_F(CliTest, SimHelpMentionsEveryFlag) {
   const Outcome o = run({"sim", "--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
   for (const char* flag : {"--controller", "--scenario", "--seed", "--laps", "--json", "--csv",
-                           "--horizon", "--dt", "--solver", "--qp", "rti", "ipopt", "riccati",
-                           "condensed", "centralized", "wet-grass", "--agent-threads"}) {
+                           "--horizon", "--dt", "--solver", "--qp", "--estimator", "rti", "ipopt",
+                           "riccati", "condensed", "centralized", "wet-grass", "--agent-threads"}) {
     EXPECT_NE(o.out.find(flag), std::string::npos) << flag << "\n" << o.out;
   }
 }
@@ -262,6 +262,10 @@ INSTANTIATE_TEST_SUITE_P(
                 true},
         BadArgs{"UnknownSolver", sim_with({"--solver", "acados"}), {"--solver", "'acados'"}, true},
         BadArgs{"UnknownQp", sim_with({"--qp", "qpoases"}), {"--qp", "'qpoases'", "riccati"}, true},
+        BadArgs{"UnknownEstimator",
+                sim_with({"--estimator", "ekf"}),
+                {"--estimator", "'ekf'", "ipopt"},
+                true},
         BadArgs{"AgentThreadsThree",
                 sim_with({"--agent-threads", "3"}),
                 {"--agent-threads", "got 3"},
