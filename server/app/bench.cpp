@@ -206,17 +206,6 @@ void write_json(std::ofstream& out, const std::string& path, const json& j) {
   if (out.fail()) throw std::runtime_error("--json: writing '" + path + "' failed");
 }
 
-/// CLI11 would wrap "-3" into a huge unsigned seed: accept decimal digits only.
-CLI::Validator digits_only() {
-  return CLI::Validator(
-      [](std::string& value) {
-        const bool ok = !value.empty() && std::all_of(value.begin(), value.end(),
-                                                      [](char c) { return c >= '0' && c <= '9'; });
-        return ok ? std::string() : "must be a non-negative integer (got '" + value + "')";
-      },
-      "");
-}
-
 }  // namespace
 
 CLI::App* add_bench_subcommand(CLI::App& app, BenchArgs& a) {

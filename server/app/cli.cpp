@@ -193,17 +193,6 @@ int run_compare(const RunArgs& args) {
   return kExitOk;
 }
 
-/// CLI11 would wrap "-3" into a huge unsigned seed: accept decimal digits only.
-CLI::Validator digits_only() {
-  return CLI::Validator(
-      [](std::string& value) {
-        const bool ok = !value.empty() && std::all_of(value.begin(), value.end(),
-                                                      [](char c) { return c >= '0' && c <= '9'; });
-        return ok ? std::string() : "must be a non-negative integer (got '" + value + "')";
-      },
-      "");
-}
-
 /// Options shared by `sim` and `compare`.
 void add_run_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--scenario", a.scenario, "Plant scenario: " + join(control::scenario_names()))
@@ -253,6 +242,16 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
 }
 
 }  // namespace
+
+CLI::Validator digits_only() {
+  return CLI::Validator(
+      [](std::string& value) {
+        const bool ok = !value.empty() && std::all_of(value.begin(), value.end(),
+                                                      [](char c) { return c >= '0' && c <= '9'; });
+        return ok ? std::string() : "must be a non-negative integer (got '" + value + "')";
+      },
+      "");
+}
 
 void check_agent_threads(int agent_threads) {
   if (agent_threads != 1 && agent_threads != 2) {

@@ -9,6 +9,7 @@
 /// opened, any std::invalid_argument from option validation), also when no subcommand is given;
 /// 1 any other failure.
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
 
@@ -71,6 +72,10 @@ struct RunArgs {
 /// ClosedLoopOptions::validate(). Does not touch the output files.
 [[nodiscard]] control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args,
                                                                   bool with_controller);
+
+/// A CLI11 validator accepting decimal digits only: CLI11 would wrap "-3" into a huge unsigned
+/// seed. Its message: "must be a non-negative integer (got '-3')".
+CLI::Validator digits_only();
 
 /// Parses the command line and runs the subcommand; returns the exit code (see the file
 /// comment). Tables go to stdout, progress and errors ("hitch: error: <message>") to stderr.

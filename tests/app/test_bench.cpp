@@ -4,11 +4,7 @@
 /// naming the flag, before anything runs. No timing assertions: the goals are reported by the
 /// benchmark itself, a shared machine makes them meaningless as test conditions.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -19,73 +15,23 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "support/hitch_process.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int exit_code = -1;  ///< -1 when the process did not exit normally.
-  std::string out;
-  std::string err;
-};
+using hitch::testing::Outcome;
+using hitch::testing::read_text;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class BenchTest : public ::testing::Test {
+class BenchTest : public hitch::testing::HitchProcessTest {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "hitch_bench_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
+  /// Runs `hitch bench <args>`.
+  Outcome bench(std::vector<std::string> args) const {
+    args.insert(args.begin(), "bench");
+    return run(args);
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  fs::path file(const std::string& name) const { return dir_ / name; }
-
-  /// Runs `hitch bench <args>` (no shell), stdout and stderr into files of the temp dir.
-  Outcome bench(const std::vector<std::string>& args) const {
-    const std::string out_path = file("stdout.txt").string();
-    const std::string err_path = file("stderr.txt").string();
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> storage{HITCH_EXE, "bench"};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : storage) argv.push_back(s.data());
-    argv.push_back(nullptr);
-
-    Outcome o;
-    pid_t pid = 0;
-    const int rc = ::posix_spawn(&pid, HITCH_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      ADD_FAILURE() << "posix_spawn " << HITCH_EXE << " failed: " << rc;
-      return o;
-    }
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
-    o.out = read_text(out_path);
-    o.err = read_text(err_path);
-    return o;
-  }
-
-  fs::path dir_;
 };
 
 void expect_positive(const json& v, const std::string& where) {

@@ -3,11 +3,7 @@
 /// short `sim` / `compare` runs with their JSON and CSV outputs. Each test spawns the binary with
 /// posix_spawn, capturing stdout, stderr and the exit code. Short laps keep them fast.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <cstdlib>
@@ -19,25 +15,15 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "support/hitch_process.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int exit_code = -1;  ///< -1 when the process did not exit normally.
-  std::string out;
-  std::string err;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using hitch::testing::Outcome;
+using hitch::testing::read_text;
 
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> cells;
@@ -110,54 +96,7 @@ const std::vector<std::string> kCsvColumns{"index",
                                            "agent1_overall_ms",
                                            "agent1_fallback"};
 
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "hitch_cli_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  fs::path file(const std::string& name) const { return dir_ / name; }
-
-  /// Runs HITCH_EXE with `args` (no shell), stdout and stderr into files of the temp dir.
-  Outcome run(const std::vector<std::string>& args) const {
-    const std::string out_path = file("stdout.txt").string();
-    const std::string err_path = file("stderr.txt").string();
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> storage{HITCH_EXE};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : storage) argv.push_back(s.data());
-    argv.push_back(nullptr);
-
-    Outcome o;
-    pid_t pid = 0;
-    const int rc = ::posix_spawn(&pid, HITCH_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      ADD_FAILURE() << "posix_spawn " << HITCH_EXE << " failed: " << rc;
-      return o;
-    }
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
-    o.out = read_text(out_path);
-    o.err = read_text(err_path);
-    return o;
-  }
-
-  fs::path dir_;
-};
+using CliTest = hitch::testing::HitchProcessTest;
 
 // ---------------------------------------------------------------------------------------------
 // Help and version
