@@ -13,6 +13,7 @@ endfunction()
 
 add_subdirectory(control)
 add_subdirectory(app)
+add_subdirectory(vio)
 
 # control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
 add_test(NAME architecture.control_has_no_io_dependencies

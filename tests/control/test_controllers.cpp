@@ -211,9 +211,9 @@ INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
                          ::testing::Combine(::testing::ValuesIn(kControllerStructures),
                                             ::testing::Values(SolverKind::kRti,
                                                               SolverKind::kIpopt)),
-                         [](const auto& info) {
-                           return std::string(to_string(std::get<0>(info.param))) + "_" +
-                                  std::string(to_string(std::get<1>(info.param)));
+                         [](const auto& param_info) {
+                           return std::string(to_string(std::get<0>(param_info.param))) + "_" +
+                                  std::string(to_string(std::get<1>(param_info.param)));
                          });
 
 TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {

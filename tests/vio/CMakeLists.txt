@@ -1,0 +1,2 @@
+include(codec_tests.cmake)
+include(transport_tests.cmake)
