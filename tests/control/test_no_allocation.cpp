@@ -14,65 +14,12 @@
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/control/path/horizon_reference.hpp"
 #include "hitch/control/sim/plant.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void count() noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-// glibc's allocator entry points are interposed for the whole process, so that operator new
-// (which calls malloc) and Eigen's own heap use (which calls malloc directly) are both seen.
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t align, std::size_t size);
-void __libc_free(void* p);
-
-void* malloc(std::size_t size) {
-  count();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  count();
-  return __libc_realloc(p, size);
-}
-void* aligned_alloc(std::size_t align, std::size_t size) {
-  count();
-  return __libc_memalign(align, size);
-}
-void* memalign(std::size_t align, std::size_t size) {
-  count();
-  return __libc_memalign(align, size);
-}
-int posix_memalign(void** out, std::size_t align, std::size_t size) {
-  count();
-  *out = __libc_memalign(align, size);
-  return *out != nullptr ? 0 : 12;  // ENOMEM
-}
-void free(void* p) { __libc_free(p); }
-}
+#include "support/count_allocations.hpp"
 
 namespace hitch::control {
 namespace {
 
-/// Counts allocations in its scope.
-class AllocationCounter {
- public:
-  AllocationCounter() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~AllocationCounter() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using testing::AllocationCounter;
 
 TEST(AllocationCounter, SeesOperatorNewAndEigenAllocations) {  // the instrument itself works
   long with_new = 0, with_eigen = 0;
