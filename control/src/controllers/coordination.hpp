@@ -79,6 +79,29 @@ inline void feedback_both(Agent& first, Agent& second, TaskRunner* runner, const
 void hold_measured(const ControllerInput& in, const SteeringLimits& limits,
                    ControllerOutput& out) noexcept;
 
+/// The preparation phase of a two-agent structure: checks the references (`prepared` says
+/// whether the feedback may run), shifts both plans first (so that each agent reads the other's
+/// previous-sample plan aligned to this sample), sets the slip estimate, lets
+/// `stage_params(input, tractor_data, trailer_data)` set what the agents take from each other,
+/// refreshes the data with `fill` and prepares both agents. Returns the phase's wall time.
+template <class StageParams, class Fill>
+double prepare_pair(bool& prepared, int horizon_steps, Agent& tractor, Agent& trailer,
+                    TaskRunner* runner, const Clock* clock, const ControllerInput& in,
+                    StageParams&& stage_params, Fill&& fill) noexcept {
+  prepared = references_ok(in, horizon_steps);
+  if (!prepared) return 0.0;
+  tractor.shift_plan();
+  trailer.shift_plan();
+  OcpData& t = tractor.data();
+  OcpData& i = trailer.data();
+  t.model.slip = in.slip;
+  i.model.slip = in.slip;
+  stage_params(in, t, i);
+  fill(in, t, i);
+  return run_on_both(tractor, trailer, runner, clock,
+                     [clock](Agent& a) noexcept { a.prepare(clock); });
+}
+
 /// The feedback phase of a two-agent structure: checks that it was prepared, refreshes the
 /// agents' data with `fill(input, tractor_data, trailer_data)`, runs both feedbacks and writes
 /// the commands (each agent's first input) and the predictions (the tractor's body from row

@@ -36,18 +36,13 @@ void fill_sample(const ControllerInput& in, OcpData& t, OcpData& i) noexcept {
 }  // namespace
 
 void DecentralizedController::prepare(const ControllerInput& in) noexcept {
-  prepared_ = detail::references_ok(in, horizon_.horizon_steps);
-  if (!prepared_) return;
-  tractor_.shift_plan();
-  trailer_.shift_plan();
-  OcpData& t = tractor_.data();
-  OcpData& i = trailer_.data();
-  t.model.slip = in.slip;
-  i.model.slip = in.slip;
-  i.stage_params.row(0).setConstant(in.estimate(kPsiT));  // beta with psi_t held (SPEC 4)
-  fill_sample(in, t, i);
-  preparation_wall_s_ = detail::run_on_both(tractor_, trailer_, runner_, clock_,
-                                            [this](Agent& a) noexcept { a.prepare(clock_); });
+  preparation_wall_s_ = detail::prepare_pair(
+      prepared_, horizon_.horizon_steps, tractor_, trailer_, runner_, clock_, in,
+      [](const ControllerInput& input, OcpData& /*tractor*/, OcpData& trailer) noexcept {
+        // beta with psi_t held (SPEC 4)
+        trailer.stage_params.row(0).setConstant(input.estimate(kPsiT));
+      },
+      fill_sample);
 }
 
 void DecentralizedController::feedback(const ControllerInput& in, ControllerOutput& out) noexcept {

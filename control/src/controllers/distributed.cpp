@@ -39,21 +39,17 @@ void fill_sample(const ControllerInput& in, OcpData& t, OcpData& i) noexcept {
 }  // namespace
 
 void DistributedController::prepare(const ControllerInput& in) noexcept {
-  prepared_ = detail::references_ok(in, horizon_.horizon_steps);
-  if (!prepared_) return;
-  // Shift both plans first: each agent then reads the other's previous-sample plan aligned to
-  // this sample (u*_k = u_{k+1} of the previous sample, last one repeated).
-  tractor_.shift_plan();
-  trailer_.shift_plan();
-  OcpData& t = tractor_.data();
-  OcpData& i = trailer_.data();
-  t.model.slip = in.slip;
-  i.model.slip = in.slip;
-  detail::fill_from_plan(trailer_, 0, in.measured_steer_rad(kDeltaI), t.stage_params, 0);
-  detail::fill_from_plan(tractor_, 0, in.measured_steer_rad(kDeltaT), i.stage_params, 0);
-  fill_sample(in, t, i);
-  preparation_wall_s_ = detail::run_on_both(tractor_, trailer_, runner_, clock_,
-                                            [this](Agent& a) noexcept { a.prepare(clock_); });
+  // Each agent takes the other's previous-sample input plan, already shifted to this sample
+  // (u*_k = u_{k+1} of the previous sample, last one repeated), or the measured angle.
+  preparation_wall_s_ = detail::prepare_pair(
+      prepared_, horizon_.horizon_steps, tractor_, trailer_, runner_, clock_, in,
+      [this](const ControllerInput& input, OcpData& tractor, OcpData& trailer) noexcept {
+        detail::fill_from_plan(trailer_, 0, input.measured_steer_rad(kDeltaI), tractor.stage_params,
+                               0);
+        detail::fill_from_plan(tractor_, 0, input.measured_steer_rad(kDeltaT), trailer.stage_params,
+                               0);
+      },
+      fill_sample);
 }
 
 void DistributedController::feedback(const ControllerInput& in, ControllerOutput& out) noexcept {

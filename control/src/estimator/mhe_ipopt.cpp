@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "solvers/ipopt_lock.hpp"
+#include "solvers/ipopt_common.hpp"
 
 namespace hitch::control::detail {
 namespace {
@@ -120,17 +120,6 @@ class MheTnlp final : public Ipopt::TNLP {
   bool finalized_ = false;
 };
 
-SolveStatus map_status(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::kConverged;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
-    case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxIterations;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
-    default: return SolveStatus::kNumericalFailure;
-  }
-}
-
 }  // namespace
 
 struct MheIpopt::Impl {
@@ -180,7 +169,7 @@ SolveStatus MheIpopt::solve(MheProblem& problem, int& iterations) noexcept {
     const Ipopt::ApplicationReturnStatus st =
         n == im.last_size ? im.app->ReOptimizeTNLP(nlp) : im.app->OptimizeTNLP(nlp);
     im.last_size = n;
-    SolveStatus status = map_status(st);
+    SolveStatus status = detail::map_ipopt_status(st);
     Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = im.app->Statistics();
     if (IsValid(stats)) iterations = stats->IterationCount();
     if (!im.tnlp->finalized()) return SolveStatus::kNumericalFailure;

@@ -14,13 +14,24 @@
 #include <stdexcept>
 #include <vector>
 
-#include "solvers/ipopt_lock.hpp"
+#include "solvers/ipopt_common.hpp"
 
 namespace hitch::control {
 
 std::mutex& detail::ipopt_mutex() {
   static std::mutex m;
   return m;
+}
+
+SolveStatus detail::map_ipopt_status(Ipopt::ApplicationReturnStatus s) noexcept {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return SolveStatus::kConverged;
+    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxIterations;
+    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
+    default: return SolveStatus::kNumericalFailure;
+  }
 }
 
 namespace {
@@ -274,17 +285,6 @@ class ShootingTnlp final : public Ipopt::TNLP {
   Number obj_out_ = 0.0;
 };
 
-SolveStatus map_status(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::kConverged;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
-    case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxIterations;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
-    default: return SolveStatus::kNumericalFailure;
-  }
-}
-
 void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);
 }
@@ -390,7 +390,7 @@ SolveResult IpoptSolver::solve(const OcpData& data, OcpSolution& solution) noexc
     const Ipopt::ApplicationReturnStatus st =
         im.solved_once ? im.app->ReOptimizeTNLP(problem) : im.app->OptimizeTNLP(problem);
     im.solved_once = true;
-    result.status = map_status(st);
+    result.status = detail::map_ipopt_status(st);
     Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = im.app->Statistics();
     if (IsValid(stats)) result.iterations = stats->IterationCount();
     if (!im.tnlp->finalized()) {

@@ -169,8 +169,7 @@ void FaultInjector::accept_rx(CanFrame f, std::int64_t now_ns) noexcept {
 }
 
 ReceiveResult FaultInjector::receive(CanFrame& out, std::chrono::nanoseconds timeout) noexcept {
-  const std::int64_t deadline_ns =
-      detail::monotonic_now_ns() + (timeout.count() > 0 ? timeout.count() : 0);
+  const std::int64_t deadline_ns = detail::deadline_after_ns(timeout);
   // Frames the inner transport had ready but the profile swallowed (dropped, held for
   // reordering) do not end the wait: keep draining. Bounded, so that a flood of dropped frames
   // cannot keep receive() from returning long after its deadline.

@@ -1,6 +1,7 @@
 #pragma once
 // Private POSIX helpers shared by the socket transports.
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -8,6 +9,11 @@ namespace hitch::vio::detail {
 
 /// CLOCK_MONOTONIC now, ns: the clock of CanFrame::timestamp_ns and of all deadlines.
 [[nodiscard]] std::int64_t monotonic_now_ns() noexcept;
+
+/// The CLOCK_MONOTONIC deadline `timeout` from now (a negative timeout means "now").
+[[nodiscard]] inline std::int64_t deadline_after_ns(std::chrono::nanoseconds timeout) noexcept {
+  return monotonic_now_ns() + (timeout.count() > 0 ? timeout.count() : 0);
+}
 
 /// Wait until `fd` is readable or `deadline_ns` (CLOCK_MONOTONIC) passes, retrying on EINTR.
 /// ppoll() rather than poll() because poll() only takes milliseconds.

@@ -61,8 +61,7 @@ SendResult SocketpairTransport::send_bytes(const std::uint8_t* bytes) noexcept {
 
 ReceiveResult SocketpairTransport::receive(CanFrame& out,
                                            std::chrono::nanoseconds timeout) noexcept {
-  const std::int64_t deadline_ns =
-      detail::monotonic_now_ns() + (timeout.count() > 0 ? timeout.count() : 0);
+  const std::int64_t deadline_ns = detail::deadline_after_ns(timeout);
   const int ready = detail::wait_readable(fd_, deadline_ns);
   if (ready == 0) return {IoStatus::kTimeout, 0, {}};
   if (ready < 0) {

@@ -120,8 +120,7 @@ SendResult UdpTransport::send(const CanFrame& frame) noexcept {
 }
 
 ReceiveResult UdpTransport::receive(CanFrame& out, std::chrono::nanoseconds timeout) noexcept {
-  const std::int64_t deadline_ns =
-      detail::monotonic_now_ns() + (timeout.count() > 0 ? timeout.count() : 0);
+  const std::int64_t deadline_ns = detail::deadline_after_ns(timeout);
   for (;;) {
     // First drain the frames of the datagram already read.
     while (reader_active_ && !reader_.done()) {

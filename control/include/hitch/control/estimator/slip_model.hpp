@@ -31,6 +31,16 @@
 
 namespace hitch::control {
 
+namespace detail {
+/// Tractor yaw rate w_t = mu v tan(kappa delta_t) / L_t (eq. 1) with mu v and kappa of type T.
+template <class T>
+T slip_tractor_yaw_rate(const T& mu_v, const T& kappa, double delta_t_rad,
+                        const VehicleGeometry& geometry) {
+  using std::tan;
+  return mu_v * tan(kappa * delta_t_rad) / geometry.tractor_wheelbase_m;
+}
+}  // namespace detail
+
 /// Right-hand side of the exact chain with slip variables of type T. `steer_rad` =
 /// (delta_t, delta_i), rad; lengths from `geometry` in m, `speed_mps` = v in m/s; xdot in m/s
 /// and rad/s. x_i, y_i of `x` are not read (the trailer point's velocity follows from the yaws).
@@ -40,9 +50,8 @@ void slip_model_rhs(const Eigen::Matrix<T, kStateDim, 1>& x, const Input& steer_
                     Eigen::Matrix<T, kStateDim, 1>& xdot) {
   using std::cos;
   using std::sin;
-  using std::tan;
   const T mu_v = mu * speed_mps;
-  const T tractor_rate = mu_v * tan(kappa * steer_rad(kDeltaT)) / geometry.tractor_wheelbase_m;
+  const T tractor_rate = detail::slip_tractor_yaw_rate(mu_v, kappa, steer_rad(kDeltaT), geometry);
   const T s = eta * steer_rad(kDeltaI);
   const T angle = s + (x(kPsiT) - x(kPsiI));
   const T trailer_rate = (mu_v * sin(angle) - geometry.hitch_offset_m * tractor_rate * cos(angle)) /
@@ -70,9 +79,8 @@ void slip_paper_model_rhs(const Eigen::Matrix<T, kStateDim, 1>& x, const Input& 
                           Eigen::Matrix<T, kStateDim, 1>& xdot) {
   using std::cos;
   using std::sin;
-  using std::tan;
   const T mu_v = mu * speed_mps;
-  const T tractor_rate = mu_v * tan(kappa * steer_rad(kDeltaT)) / geometry.tractor_wheelbase_m;
+  const T tractor_rate = detail::slip_tractor_yaw_rate(mu_v, kappa, steer_rad(kDeltaT), geometry);
   const T angle = eta * steer_rad(kDeltaI) + (x(kPsiT) - x(kPsiI));
   xdot(kXt) = mu_v * cos(x(kPsiT));
   xdot(kYt) = mu_v * sin(x(kPsiT));
