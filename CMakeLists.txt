@@ -13,7 +13,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)  # libtomlplusplus-dev ships a CMake config (shared library)
 find_package(Threads REQUIRED)
+find_package(spdlog REQUIRED)
 
 # Warnings are attached per target through this interface library (no directory-wide flags).
 add_library(hitch_warnings INTERFACE)

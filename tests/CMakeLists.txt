@@ -14,6 +14,8 @@ endfunction()
 add_subdirectory(control)
 add_subdirectory(app)
 add_subdirectory(vio)
+add_subdirectory(vehicle)
+add_subdirectory(runtime)
 
 # control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
 add_test(NAME architecture.control_has_no_io_dependencies

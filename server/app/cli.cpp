@@ -18,9 +18,11 @@
 
 #include "bench.hpp"
 #include "csv_writer.hpp"
+#include "serve_command.hpp"
 #include "steady_clock.hpp"
 #include "summary_json.hpp"
 #include "thread_pair_runner.hpp"
+#include "vehicle_command.hpp"
 
 #ifndef HITCH_VERSION
 #define HITCH_VERSION "unknown"
@@ -345,6 +347,12 @@ int run_cli(int argc, char** argv) {
     BenchArgs bench_args;
     CLI::App* bench = add_bench_subcommand(app, bench_args);
 
+    ServeArgs serve_args;
+    CLI::App* serve = add_serve_subcommand(app, serve_args);
+
+    VehicleArgs vehicle_args;
+    CLI::App* vehicle = add_vehicle_subcommand(app, vehicle_args);
+
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -353,7 +361,10 @@ int run_cli(int argc, char** argv) {
     if (sim->parsed()) return run_sim(sim_args);
     if (compare->parsed()) return run_compare(compare_args);
     if (bench->parsed()) return run_bench(bench_args);
-    std::cerr << app.help() << "hitch: error: a subcommand is required (sim, compare, bench)\n";
+    if (vehicle->parsed()) return run_vehicle(vehicle_args);
+    if (serve->parsed()) return run_serve(serve_args);
+    std::cerr << app.help()
+              << "hitch: error: a subcommand is required (sim, compare, bench, vehicle, serve)\n";
     return kExitUsage;
   } catch (const std::invalid_argument& e) {
     std::cerr << "hitch: error: " << e.what() << "\n";

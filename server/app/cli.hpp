@@ -2,7 +2,9 @@
 /// \file
 /// The `hitch` command line (CLI11): `hitch sim` runs one closed loop on the figure-8, `hitch
 /// compare` runs the three NMPC structures on the same scenario and seed and prints them next to
-/// the paper's field figures, `hitch bench` times the real-time iteration (bench.hpp).
+/// the paper's field figures, `hitch bench` times the real-time iteration (bench.hpp), `hitch
+/// serve` runs the on-vehicle service (serve_command.hpp) and `hitch vehicle` the virtual
+/// vehicle as a CAN node (vehicle_command.hpp).
 ///
 /// Exit codes: 0 success (and `--help`, `--version`); 2 bad arguments (CLI11 parse errors,
 /// unknown controller/scenario/solver, out-of-range numbers, an output file that cannot be

@@ -13,3 +13,26 @@ hitch_add_test(test_bench test_bench.cpp)
 target_link_libraries(test_bench PRIVATE hitch_app_lib)
 target_compile_definitions(test_bench PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
 add_dependencies(test_bench hitch)
+
+hitch_add_test(test_serve_config test_serve_config.cpp)
+target_link_libraries(test_serve_config PRIVATE hitch_app_lib)
+target_compile_definitions(test_serve_config PRIVATE HITCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# deploy/: the can0 script parses (and passes shellcheck where installed) and stops with a clear
+# message for a missing interface; the systemd unit passes `systemd-analyze verify` (with the
+# built hitch and the script from the source tree in place of the installed paths), warnings
+# included. Registered only where the tools exist.
+add_test(NAME deploy.can0_up_script
+         COMMAND sh -c "bash -n \"$0\" && { ! command -v shellcheck >/dev/null || shellcheck \"$0\"; } && ! out=$(\"$0\" hitch-none0 2>&1) && echo \"$out\" && echo \"$out\" | grep -q \"interface 'hitch-none0' does not exist\""
+                 ${PROJECT_SOURCE_DIR}/deploy/can0-up.sh)
+find_program(SYSTEMD_ANALYZE_EXE systemd-analyze)
+if(SYSTEMD_ANALYZE_EXE)
+  add_test(NAME deploy.systemd_unit_verifies
+           COMMAND sh -c "d=$(mktemp -d) && sed -e \"s|/usr/local/bin/hitch|$1|\" -e \"s|/usr/local/lib/hitch/can0-up.sh|$2|\" \"$0\" > \"$d/hitch.service\" && out=$(\"$3\" verify \"$d/hitch.service\" 2>&1); rc=$?; rm -rf \"$d\"; echo \"$out\"; [ $rc -eq 0 ] && [ -z \"$out\" ]"
+                   ${PROJECT_SOURCE_DIR}/deploy/hitch.service $<TARGET_FILE:hitch>
+                   ${PROJECT_SOURCE_DIR}/deploy/can0-up.sh ${SYSTEMD_ANALYZE_EXE})
+endif()
+
+hitch_add_test(test_serve_command test_serve_command.cpp)
+target_compile_definitions(test_serve_command PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
+add_dependencies(test_serve_command hitch)

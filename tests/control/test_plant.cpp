@@ -560,6 +560,47 @@ TEST(PlantActuatorTest, NonFiniteCommandHoldsTheAngle) {
   }
 }
 
+TEST(PlantTest, SetSpeedReplacesTheScenarioSpeedAndZeroIsStandstill) {
+  const ScenarioOptions wet = scenario_by_name("wet-grass");  // bumps, slip drift, actuator lag
+  PlantSimulator a(wet, 9), b(wet, 9);
+  EXPECT_EQ(a.speed_mps(), wet.speed_mps);
+  // Setting the scenario's own speed changes nothing, bit for bit.
+  b.set_speed_mps(wet.speed_mps);
+  for (int k = 0; k < 100; ++k) {
+    a.step(wavy_command(k), 0.1);
+    b.step(wavy_command(k), 0.1);
+    ASSERT_TRUE(bit_identical(a.state(), b.state())) << "step " << k;
+  }
+  // Negative and non-finite speeds are ignored.
+  for (const double bad : {-0.5, kNaN, kInf, -kInf}) {
+    a.set_speed_mps(bad);
+    EXPECT_EQ(a.speed_mps(), wet.speed_mps) << bad;
+  }
+  // Standstill: the pose freezes (bumps included) while the actuators still follow the command.
+  a.set_speed_mps(0.0);
+  EXPECT_EQ(a.speed_mps(), 0.0);
+  const State parked = a.state().x;
+  const Input steer_before = a.state().steer_rad;
+  const double time_before = a.state().time_s;
+  for (int k = 0; k < 50; ++k) a.step({0.3, -0.2}, 0.1);
+  EXPECT_EQ(a.state().x, parked);
+  EXPECT_GT(std::abs(a.state().steer_rad(kDeltaT) - steer_before(kDeltaT)), 0.05);
+  EXPECT_NEAR(a.state().time_s, time_before + 5.0, 1e-9);
+  EXPECT_TRUE(all_finite(a.state()));
+  // reset() keeps the speed (an input, like the command).
+  a.reset(Pose2{}, 0.0);
+  EXPECT_EQ(a.speed_mps(), 0.0);
+
+  // Twice the speed drives twice as far on a straight line.
+  ScenarioOptions ideal = scenario_by_name("ideal");
+  ideal.gnss_sigma_m = 0.0;
+  PlantSimulator fast(ideal, 3);
+  fast.set_speed_mps(2.0 * ideal.speed_mps);
+  for (int k = 0; k < 100; ++k) fast.step({0.0, 0.0}, 0.1);
+  EXPECT_NEAR(fast.state().x(kXt), 2.0 * ideal.speed_mps * ideal.slip.initial.mu * 10.0, 1e-9);
+  EXPECT_NEAR(fast.state().x(kYt), 0.0, 1e-12);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Slip drift and bumps
 

@@ -68,12 +68,37 @@ TEST(CodecE2e, SkipReportsTheLostFramesAndResynchronises) {
   EXPECT_EQ(r.lost, 3);
   EXPECT_TRUE(r.accept());
   EXPECT_EQ(checker.check(command(3)).status, E2eStatus::kOk);
-  // A stale (reordered) frame reads as a long skip: 3 -> 1 is 13 frames "lost".
-  const E2eResult stale = checker.check(command(1));
-  EXPECT_EQ(stale.status, E2eStatus::kSkipped);
-  EXPECT_EQ(stale.lost, 13);
+  // The largest gap that still counts as new: 8 ahead (7 lost).
+  const E2eResult far = checker.check(command(11));
+  EXPECT_EQ(far.status, E2eStatus::kSkipped);
+  EXPECT_EQ(far.lost, 7);
   EXPECT_EQ(checker.counts().skipped, 2u);
-  EXPECT_EQ(checker.counts().lost, 16u);
+  EXPECT_EQ(checker.counts().lost, 10u);
+}
+
+TEST(CodecE2e, StaleFrameIsRejectedAndKeepsTheReference) {
+  E2eChecker checker;
+  checker.check(command(5));
+  checker.check(command(6));
+  // A reordered frame arriving late: 6 -> 4 is "behind", not 14 frames lost.
+  const E2eResult stale = checker.check(command(4));
+  EXPECT_EQ(stale.status, E2eStatus::kStale);
+  EXPECT_FALSE(stale.accept());
+  EXPECT_EQ(checker.check(command(7)).status, E2eStatus::kOk);
+  EXPECT_EQ(checker.counts().stale, 1u);
+  EXPECT_EQ(checker.counts().lost, 0u);
+}
+
+TEST(CodecE2e, ThirdStaleFrameInARowResynchronises) {
+  E2eChecker checker;
+  checker.check(command(9));
+  // The sender restarted with a counter behind the last one: two frames are rejected as stale,
+  // the third is taken as the new reference, and the stream continues.
+  EXPECT_EQ(checker.check(command(5)).status, E2eStatus::kStale);
+  EXPECT_EQ(checker.check(command(6)).status, E2eStatus::kStale);
+  EXPECT_EQ(checker.check(command(7)).status, E2eStatus::kSkipped);
+  EXPECT_EQ(checker.check(command(8)).status, E2eStatus::kOk);
+  EXPECT_EQ(checker.counts().stale, 2u);
 }
 
 TEST(CodecE2e, CorruptedByteIsAChecksumErrorNotACounterError) {

@@ -12,7 +12,25 @@ Agent::Agent(AgentId id, OcpDefinition definition, const SolverFactory& solvers)
       plan_(OcpSolution::allocate(definition_)) {}
 
 void Agent::shift_plan() noexcept {
-  if (plan_.valid) plan_.shift(definition_, data_);
+  if (plan_.valid) {
+    plan_.shift(definition_, data_);
+  } else if (seeded_) {  // inputs only: the states are rolled out in prepare()
+    const int n = definition_.horizon_steps;
+    for (int k = 0; k + 1 < n; ++k) plan_.u.col(k) = plan_.u.col(k + 1);
+  }
+}
+
+void Agent::seed_inputs(
+    int index,
+    const Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>& inputs) noexcept {
+  if (index < 0 || index >= definition_.nu() || inputs.size() != definition_.horizon_steps ||
+      !inputs.allFinite()) {
+    return;
+  }
+  if (!seeded_) plan_.u = data_.input_ref;  // rows not seeded keep the measured angle
+  plan_.u.row(index) = inputs;
+  plan_.valid = false;
+  seeded_ = true;
 }
 
 namespace {
@@ -21,6 +39,10 @@ double now_s(const Clock* clock) noexcept { return clock != nullptr ? clock->now
 
 void Agent::prepare(const Clock* clock) noexcept {
   if (!solver_->splits_phases()) clock = nullptr;  // nothing to time
+  if (seeded_) {
+    plan_.rollout_inputs(definition_, data_);
+    seeded_ = false;
+  }
   const double t0 = now_s(clock);
   prepared_ = solver_->prepare(data_, plan_);
   preparation_s_ = now_s(clock) - t0;
@@ -59,6 +81,9 @@ double Agent::first_input(int index) const noexcept {
   return u < lo ? lo : (u > hi ? hi : u);
 }
 
-void Agent::reset() noexcept { plan_.valid = false; }
+void Agent::reset() noexcept {
+  plan_.valid = false;
+  seeded_ = false;
+}
 
 }  // namespace hitch::control

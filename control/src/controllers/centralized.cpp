@@ -61,4 +61,21 @@ void CentralizedController::feedback(const ControllerInput& in, ControllerOutput
   detail::copy_prediction(agent_, kXi, *in.trailer_reference, out.predicted_trailer_m);
 }
 
+bool CentralizedController::planned_inputs(
+    Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept {
+  if (!agent_.plan().valid || out.cols() != agent_.plan().u.cols()) return false;
+  out = agent_.plan().u;
+  return true;
+}
+
+bool CentralizedController::warm_start(
+    const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept {
+  if (!detail::seed_ok(inputs, horizon_.horizon_steps)) return false;
+  agent_.reset();
+  agent_.seed_inputs(0, inputs.row(0));
+  agent_.seed_inputs(1, inputs.row(1));
+  prepared_ = false;
+  return true;
+}
+
 }  // namespace hitch::control

@@ -75,19 +75,28 @@ void ControllerOptions::validate() const {
   rti.validate();
 }
 
-std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock,
-                                            TaskRunner* runner) {
+SolverFactory make_solver_factory(const ControllerOptions& options) {
   options.validate();
-  SolverFactory solvers;
   if (options.solver == SolverKind::kIpopt) {
     const IpoptOptions ipopt = options.ipopt;
-    solvers = [ipopt](const OcpDefinition& def) -> std::unique_ptr<OcpSolver> {
+    return [ipopt](const OcpDefinition& def) -> std::unique_ptr<OcpSolver> {
       return std::make_unique<IpoptSolver>(def, ipopt);
     };
-  } else {
-    const RtiOptions rti = options.rti;
-    solvers = [rti](const OcpDefinition& def) { return make_rti_solver(def, rti); };
   }
+  const RtiOptions rti = options.rti;
+  return [rti](const OcpDefinition& def) { return make_rti_solver(def, rti); };
+}
+
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock,
+                                            TaskRunner* runner) {
+  return make_controller(options, make_solver_factory(options), clock, runner);
+}
+
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
+                                            const SolverFactory& solvers, const Clock* clock,
+                                            TaskRunner* runner) {
+  options.validate();
+  if (!solvers) throw std::invalid_argument("controller: empty solver factory");
   switch (options.structure) {
     case ControllerStructure::kCentralized:
       return std::make_unique<CentralizedController>(options.horizon, options.weights,

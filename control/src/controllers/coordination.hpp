@@ -23,7 +23,7 @@ inline void fill_input_reference(double value, Eigen::MatrixXd& input_ref, int r
 /// measured angle while the other agent has no plan yet.
 inline void fill_from_plan(const Agent& other, int input_row, double measured,
                            Eigen::MatrixXd& params, int param_row) noexcept {
-  if (other.plan().valid) {
+  if (other.has_input_plan()) {
     params.row(param_row) = other.plan().u.row(input_row);
   } else {
     params.row(param_row).setConstant(measured);
@@ -73,6 +73,36 @@ inline void feedback_both(Agent& first, Agent& second, TaskRunner* runner, const
   out.agents.count = 2;
   out.preparation_wall_s = preparation_wall_s;
   out.all_converged = !out.agents.items[0].used_fallback && !out.agents.items[1].used_fallback;
+}
+
+/// Controller::planned_inputs of a two-agent structure: row 0 from the tractor agent's input
+/// 0, row 1 from the trailer agent's input 0.
+inline bool planned_inputs_pair(const Agent& tractor, const Agent& trailer,
+                                Eigen::Matrix<double, 2, Eigen::Dynamic>& out) noexcept {
+  if (!tractor.plan().valid || !trailer.plan().valid || out.cols() != tractor.plan().u.cols() ||
+      out.cols() != trailer.plan().u.cols()) {
+    return false;
+  }
+  out.row(0) = tractor.plan().u.row(0);
+  out.row(1) = trailer.plan().u.row(0);
+  return true;
+}
+
+/// True when `inputs` can seed agents of horizon N.
+inline bool seed_ok(const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs, int n) noexcept {
+  return inputs.cols() == n && inputs.allFinite();
+}
+
+/// Controller::warm_start of a two-agent structure.
+inline bool warm_start_pair(Agent& tractor, Agent& trailer, int horizon_steps, bool& prepared,
+                            const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept {
+  if (!seed_ok(inputs, horizon_steps)) return false;
+  tractor.reset();
+  trailer.reset();
+  tractor.seed_inputs(0, inputs.row(0));
+  trailer.seed_inputs(0, inputs.row(1));
+  prepared = false;
+  return true;
 }
 
 /// When the inputs are unusable: hold the measured angles (clamped, finite) and report it.

@@ -50,4 +50,14 @@ void DecentralizedController::feedback(const ControllerInput& in, ControllerOutp
                         clock_, preparation_wall_s_, in, out, fill_sample);
 }
 
+bool DecentralizedController::planned_inputs(
+    Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept {
+  return detail::planned_inputs_pair(tractor_, trailer_, out);
+}
+
+bool DecentralizedController::warm_start(
+    const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept {
+  return detail::warm_start_pair(tractor_, trailer_, horizon_.horizon_steps, prepared_, inputs);
+}
+
 }  // namespace hitch::control

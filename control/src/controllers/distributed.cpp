@@ -57,4 +57,14 @@ void DistributedController::feedback(const ControllerInput& in, ControllerOutput
                         runner_, clock_, preparation_wall_s_, in, out, fill_sample);
 }
 
+bool DistributedController::planned_inputs(
+    Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept {
+  return detail::planned_inputs_pair(tractor_, trailer_, out);
+}
+
+bool DistributedController::warm_start(
+    const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept {
+  return detail::warm_start_pair(tractor_, trailer_, horizon_.horizon_steps, prepared_, inputs);
+}
+
 }  // namespace hitch::control

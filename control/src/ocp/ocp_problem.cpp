@@ -141,10 +141,15 @@ void OcpSolution::shift(const OcpDefinition& def, const OcpData& data) noexcept 
 }
 
 void OcpSolution::initialize_by_rollout(const OcpDefinition& def, const OcpData& data) noexcept {
+  u = data.input_ref;
+  rollout_inputs(def, data);
+}
+
+void OcpSolution::rollout_inputs(const OcpDefinition& def, const OcpData& data) noexcept {
   const int n = def.horizon_steps;
   x.col(0) = data.x0;
   for (int k = 0; k < n; ++k) {
-    u.col(k) = data.input_ref.col(k).cwiseMax(def.input_min).cwiseMin(def.input_max);
+    u.col(k) = u.col(k).cwiseMax(def.input_min).cwiseMin(def.input_max);
     def.model->step(x.col(k).data(), u.col(k).data(), data.stage_params.col(k).data(), data.model,
                     x.col(k + 1).data());
   }

@@ -98,8 +98,13 @@ PlantSimulator::PlantSimulator(const ScenarioOptions& scenario, std::uint64_t se
     : scenario_((scenario.validate(), scenario)),
       seed_(seed),
       process_rng_(seed),
-      measurement_rng_(seed ^ kMeasurementStreamSalt) {
+      measurement_rng_(seed ^ kMeasurementStreamSalt),
+      speed_mps_(scenario_.speed_mps) {
   reset(Pose2{}, 0.0);
+}
+
+void PlantSimulator::set_speed_mps(double speed_mps) noexcept {
+  if (std::isfinite(speed_mps) && speed_mps >= 0.0) speed_mps_ = speed_mps;
 }
 
 void PlantSimulator::reset(const Pose2& tractor, double trailer_yaw_rad) noexcept {
@@ -164,7 +169,9 @@ void PlantSimulator::step(const SteeringCommand& command, double dt_s) noexcept 
 
   const PlantKinematics kin = scenario_.kinematics;
   const VehicleGeometry& g = scenario_.geometry;
-  const double v = scenario_.speed_mps;
+  const double v = speed_mps_;
+  // Bumps scale with the distance driven (exactly 1 at the scenario speed: x / x == 1).
+  const double bump_scale = v / scenario_.speed_mps;
   State& x = state_.x;
   for (long n = 0; n < count; ++n) {
     const Input u0 = steer;
@@ -173,7 +180,7 @@ void PlantSimulator::step(const SteeringCommand& command, double dt_s) noexcept 
     if (!ai.ideal) u1(kDeltaI) = advance_actuator(u0(kDeltaI), target_i, ai, h);
     const Input u_mid = 0.5 * (u0 + u1);
     const SlipParameters& p = state_.slip;
-    const Eigen::Vector2d& b = state_.bump_yaw_rate_radps;
+    const Eigen::Vector2d b = bump_scale * state_.bump_yaw_rate_radps;
     const State k1 = plant_state_derivative(kin, g, v, x, u0, p, b);
     const State k2 = plant_state_derivative(kin, g, v, x + 0.5 * h * k1, u_mid, p, b);
     const State k3 = plant_state_derivative(kin, g, v, x + 0.5 * h * k2, u_mid, p, b);

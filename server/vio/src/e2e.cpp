@@ -5,6 +5,11 @@
 
 namespace hitch::vio {
 
+namespace {
+/// kStale frames in a row after which the stream re-synchronises on the newest counter.
+constexpr std::uint8_t kStaleResyncRun = 3;
+}  // namespace
+
 bool is_e2e_protected_pgn(std::uint32_t pgn) noexcept {
   return pgn == pgn::kTrailerSteeringCommand || pgn == pgn::kTrailerSteeringFeedback ||
          pgn == pgn::kTractorSteeringAngle || pgn == pgn::kControllerHeartbeat;
@@ -39,7 +44,7 @@ E2eResult E2eChecker::check(const CanFrame& frame) noexcept {
       ++counts_.table_full;
       return result;
     }
-    *free_slot = Stream{id.pgn, id.source_address, result.counter, true};
+    *free_slot = Stream{id.pgn, id.source_address, result.counter, 0, true};
     result.status = E2eStatus::kFirst;
     ++counts_.ok;
     return result;
@@ -51,6 +56,13 @@ E2eResult E2eChecker::check(const CanFrame& frame) noexcept {
     ++counts_.repeated;
     return result;  // the reference stays
   }
+  // Half the counter space ahead is "new" (up to 7 frames lost), the other half "old".
+  if (delta > 8 && ++stream->stale_run < kStaleResyncRun) {
+    result.status = E2eStatus::kStale;
+    ++counts_.stale;
+    return result;  // the reference stays
+  }
+  stream->stale_run = 0;
   stream->last_counter = result.counter;
   if (delta == 1) {
     result.status = E2eStatus::kOk;

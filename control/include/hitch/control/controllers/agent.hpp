@@ -30,8 +30,18 @@ class Agent {
   const OcpSolution& plan() const noexcept { return plan_; }
 
   /// Moves the plan one sample forward (done once per sample, before solve() and before the
-  /// other agent reads this plan). No-op without a valid plan.
+  /// other agent reads this plan). No-op without a valid plan or a seed.
   void shift_plan() noexcept;
+  /// Seeds input `index` of the plan with `inputs` (N values, rad), e.g. another structure's
+  /// plan on a mode switch. The next shift_plan() shifts the seed like a plan, and the next
+  /// prepare() rolls the states out from data().x0 with it, so that the first solve starts from
+  /// the steering the vehicle was following instead of a cold start. Until then plan().valid
+  /// is false and has_input_plan() is true. Ignored unless inputs.size() == N. Allocation-free.
+  void seed_inputs(
+      int index,
+      const Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>& inputs) noexcept;
+  /// True with a valid plan or a pending seed: plan().u holds the inputs to hand over.
+  bool has_input_plan() const noexcept { return plan_.valid || seeded_; }
   /// Preparation phase of the solver (RTI: linearise and factorise around the shifted plan) on
   /// the data filled so far; timed with `clock` (may be null). Safe to run concurrently with
   /// the other agent's phases when the solver is concurrent().
@@ -55,6 +65,7 @@ class Agent {
   OcpData data_;
   OcpSolution plan_;
   SolveResult prepared_;  ///< Outcome of the last prepare(); kNotRun once consumed.
+  bool seeded_ = false;   ///< plan_.u holds a seed (seed_inputs()) not yet rolled out.
   double preparation_s_ = 0.0;
 };
 

@@ -69,6 +69,16 @@ class Controller {
   /// comes from its shifted previous plan (AgentReport::used_fallback); without any plan it
   /// holds the measured steering angle. Non-finite values never leave this function.
   virtual void feedback(const ControllerInput& input, ControllerOutput& output) noexcept = 0;
+  /// The planned inputs (delta_t; delta_i) over the horizon, 2 x N, rad: the plans of the last
+  /// feedback (row 0 the tractor's, row 1 the trailer's). False (out unchanged) while an agent
+  /// has no plan. `out` must be 2 x N (no allocation then).
+  virtual bool planned_inputs(Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept = 0;
+  /// Seeds every agent from another structure's planned_inputs() taken after its last
+  /// feedback (Agent::seed_inputs): the next prepare() shifts the seed by one sample and rolls
+  /// the states out from the estimate, so that a mode switch at a sample boundary continues the
+  /// steering in progress instead of cold-starting. Replaces any plan of this controller.
+  /// Returns false (and changes nothing) unless `inputs` is a finite 2 x N matrix.
+  virtual bool warm_start(const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept = 0;
   /// prepare(input) then feedback(input, output): one sample when the estimate is available at
   /// once (the simulator).
   void step(const ControllerInput& input, ControllerOutput& output) noexcept {

@@ -28,6 +28,8 @@ class CentralizedController final : public Controller {
   void reset() noexcept override;
   void prepare(const ControllerInput& predicted) noexcept override;
   void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  bool planned_inputs(Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept override;
+  bool warm_start(const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept override;
   /// Read access for inspection and tests.
   const Agent& agent() const noexcept { return agent_; }
 
@@ -54,6 +56,8 @@ class DecentralizedController final : public Controller {
   void reset() noexcept override;
   void prepare(const ControllerInput& predicted) noexcept override;
   void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  bool planned_inputs(Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept override;
+  bool warm_start(const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept override;
   /// Read access for inspection and tests.
   const Agent& tractor_agent() const noexcept { return tractor_; }
   const Agent& trailer_agent() const noexcept { return trailer_; }
@@ -84,6 +88,8 @@ class DistributedController final : public Controller {
   void reset() noexcept override;
   void prepare(const ControllerInput& predicted) noexcept override;
   void feedback(const ControllerInput& input, ControllerOutput& output) noexcept override;
+  bool planned_inputs(Eigen::Matrix<double, 2, Eigen::Dynamic>& out) const noexcept override;
+  bool warm_start(const Eigen::Matrix<double, 2, Eigen::Dynamic>& inputs) noexcept override;
   /// Read access for inspection and tests.
   const Agent& tractor_agent() const noexcept { return tractor_; }
   const Agent& trailer_agent() const noexcept { return trailer_; }
@@ -125,5 +131,12 @@ struct ControllerOptions {
 /// may run concurrently (RTI, not Ipopt). Both must outlive the controller.
 std::unique_ptr<Controller> make_controller(const ControllerOptions& options, const Clock* clock,
                                             TaskRunner* runner = nullptr);
+/// The same with the agents' solvers made by `solvers` (e.g. a test wrapper around
+/// make_solver_factory(options)); the runner is used only if every solver is concurrent().
+std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
+                                            const SolverFactory& solvers, const Clock* clock,
+                                            TaskRunner* runner = nullptr);
+/// The backend options.solver selects (validates first): RTI or Ipopt solvers per agent.
+SolverFactory make_solver_factory(const ControllerOptions& options);
 
 }  // namespace hitch::control

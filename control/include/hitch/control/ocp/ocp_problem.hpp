@@ -93,6 +93,9 @@ struct OcpSolution {
   void shift(const OcpDefinition& def, const OcpData& data) noexcept;
   /// Cold start: u = input reference, x by forward simulation from data.x0; multipliers 0.
   void initialize_by_rollout(const OcpDefinition& def, const OcpData& data) noexcept;
+  /// Warm start from given inputs: keeps u (clamped to the bounds), x by forward simulation
+  /// from data.x0 with the stage parameters of `data`; multipliers 0; valid. Allocation-free.
+  void rollout_inputs(const OcpDefinition& def, const OcpData& data) noexcept;
 };
 
 /// Cost of (x, u) under `def` and `data` (for tests and reporting).

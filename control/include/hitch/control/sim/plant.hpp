@@ -95,6 +95,17 @@ class PlantSimulator {
   /// eight normals per call, whatever the sigmas).
   PlantMeasurement measure() noexcept;
 
+  /// Sets the longitudinal speed v (m/s) used by the following step() calls instead of
+  /// scenario().speed_mps (the constructor starts at scenario().speed_mps; reset() keeps the
+  /// current value: speed is an input, like the steering command). 0 is allowed and means
+  /// standstill: positions and yaws stop changing (the bump yaw rates b_t, b_i act in proportion
+  /// to v / scenario().speed_mps, since bumps come from driving over uneven ground; exactly as
+  /// before at the scenario speed), while the actuators, slip drift and the random streams go on
+  /// as usual. A negative (reversing is not modelled) or non-finite value is ignored.
+  void set_speed_mps(double speed_mps) noexcept;
+  /// The speed v the next step() uses, m/s (>= 0).
+  double speed_mps() const noexcept { return speed_mps_; }
+
   /// Current true state.
   const PlantState& state() const noexcept { return state_; }
   /// The validated scenario this plant runs.
@@ -116,6 +127,7 @@ class PlantSimulator {
   Random process_rng_;
   Random measurement_rng_;
   PlantState state_;
+  double speed_mps_;
   double cached_substep_s_ = -1.0;
   OuStep slip_ou_;
   OuStep bump_ou_;

@@ -66,10 +66,14 @@ class RollingCounter {
 
 /// Outcome of checking one received frame.
 enum class E2eStatus : std::uint8_t {
-  kOk = 0,            ///< CRC good, counter = previous + 1.
-  kFirst,             ///< CRC good, first frame of this message and sender (or after reset()).
-  kRepeated,          ///< CRC good, counter equals the previous one: a duplicate, drop it.
-  kSkipped,           ///< CRC good, counter jumped: `lost` frames missing (or a stale frame).
+  kOk = 0,    ///< CRC good, counter = previous + 1.
+  kFirst,     ///< CRC good, first frame of this message and sender (or after reset()).
+  kRepeated,  ///< CRC good, counter equals the previous one: a duplicate, drop it.
+  kSkipped,   ///< CRC good, counter jumped ahead by 2..8: `lost` frames missing.
+  /// CRC good, counter behind the previous one (a jump of 9..15, i.e. back by 1..7): an old
+  /// frame delivered late (reordered or replayed); drop it, the reference stays. The third such
+  /// frame in a row re-synchronises (a sender that restarted its counter) as kSkipped.
+  kStale,
   kChecksumMismatch,  ///< CRC wrong: corrupted or forged, drop it; the counter is not updated.
   kNotProtected,      ///< Not one of hitch's proprietary PGNs, or not an 8-byte data frame.
   kTableFull,         ///< More distinct (PGN, sender) streams than kMaxStreams.
@@ -90,6 +94,7 @@ struct E2eCounts {
   std::uint32_t ok = 0;  ///< kOk and kFirst.
   std::uint32_t repeated = 0;
   std::uint32_t skipped = 0;  ///< kSkipped events.
+  std::uint32_t stale = 0;    ///< kStale frames.
   std::uint32_t lost = 0;     ///< Sum of `lost` over kSkipped events.
   std::uint32_t checksum_mismatch = 0;
   std::uint32_t not_protected = 0;
@@ -97,8 +102,9 @@ struct E2eCounts {
 };
 
 /// Receiver side: checks the CRC and tracks the last counter per (PGN, source address). A
-/// counter that jumps by more than one re-synchronises (the next +1 is kOk); a repeated counter
-/// does not move the reference. Fixed capacity, no allocation: check() is real-time safe.
+/// counter that jumps ahead by 2..8 re-synchronises (the next +1 is kOk); a repeated or stale
+/// (behind) counter does not move the reference. Fixed capacity, no allocation: check() is
+/// real-time safe.
 class E2eChecker {
  public:
   static constexpr std::size_t kMaxStreams = 32;
@@ -115,6 +121,7 @@ class E2eChecker {
     std::uint32_t pgn = 0;
     std::uint8_t source_address = 0;
     std::uint8_t last_counter = 0;
+    std::uint8_t stale_run = 0;  ///< kStale frames in a row.
     bool used = false;
   };
   std::array<Stream, kMaxStreams> streams_{};

@@ -20,6 +20,13 @@ struct GeodeticPoint {
   double height_m = 0.0;       ///< Above the ellipsoid.
 };
 
+/// The field origin that hitch's control runtime and its virtual vehicle use unless configured
+/// otherwise (both must agree: the vehicle turns its east/north positions into WGS84 about it and
+/// the runtime turns them back). A plausible arable field near Osnabrueck, Lower Saxony: 52.2820 N,
+/// 8.0230 E, 60 m above the WGS84 ellipsoid. Paths (e.g. the figure-8) are laid out in metres
+/// east/north of it.
+inline constexpr GeodeticPoint kDefaultFieldOrigin{52.2820, 8.0230, 60.0};
+
 /// A position in the field's local plane, metres from the origin.
 struct EastNorth {
   double east_m = 0.0;

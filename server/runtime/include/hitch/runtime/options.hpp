@@ -1,0 +1,111 @@
+#pragma once
+/// \file
+/// Typed options of the on-vehicle control runtime (loop, supervisor, vehicle link), validated
+/// once at start-up. Every default here is documented in docs/configuration.md and in
+/// deploy/hitch.example.toml; the configuration file maps onto these structs one to one.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string_view>
+
+#include "hitch/control/controllers/nmpc_controllers.hpp"
+#include "hitch/control/estimator/mhe_options.hpp"
+#include "hitch/control/path/path.hpp"
+#include "hitch/vio/codec.hpp"
+#include "hitch/vio/geodesy.hpp"
+
+namespace hitch::runtime {
+
+/// What the runtime steers with: one of the three NMPC structures, or nothing.
+enum class Mode : std::uint8_t { kOff = 0, kCentralized, kDecentralized, kDistributed };
+
+/// "off", "centralized", "decentralized", "distributed".
+[[nodiscard]] std::string_view to_string(Mode mode) noexcept;
+/// Inverse of to_string; nullopt for anything else.
+[[nodiscard]] std::optional<Mode> parse_mode(std::string_view name) noexcept;
+/// The structure of a controlling mode; nullopt for kOff.
+[[nodiscard]] std::optional<control::ControllerStructure> structure_of(Mode mode) noexcept;
+[[nodiscard]] Mode mode_of(control::ControllerStructure structure) noexcept;
+
+/// Where the measured tractor front-wheel angle delta_t comes from.
+enum class TractorAngleSource : std::uint8_t {
+  /// The estimated curvature of ISO 11783-7 Guidance Machine Info: delta_t = atan(kappa L_t).
+  kMachineInfo,
+  /// hitch's proprietary TractorSteeringAngle frame (0xFF52) from an add-on angle sensor.
+  kAngleSensor,
+};
+[[nodiscard]] std::string_view to_string(TractorAngleSource source) noexcept;
+[[nodiscard]] std::optional<TractorAngleSource> parse_tractor_angle_source(
+    std::string_view name) noexcept;
+
+/// The fixed-rate loop.
+struct LoopOptions {
+  /// Control period, s. It is also the controllers' and the estimator's sample time Ts (the
+  /// models are discretised at it), so it replaces controller.horizon.dt_s. In (0.01, 1].
+  double period_s = 0.1;
+  /// Shift the loop's phase (slowly, at most phase_step_s per sample) so that a sample starts
+  /// gnss_phase_s after the tractor GNSS fix arrives. GNSS receivers publish at a fixed rate
+  /// (10 Hz); without alignment the fix used is on average half a period (50 ms) old.
+  bool align_to_gnss = true;
+  /// Target delay of a sample after the tractor fix, s; in [0, period). Long enough for the
+  /// trailer fix and the steering feedback of the same instant to arrive too.
+  double gnss_phase_s = 0.002;
+  double phase_step_s = 0.002;  ///< Largest phase correction per sample, s; in [0, period/10].
+  /// Samples the estimator runs on live measurements before guidance may engage (its window
+  /// fills and the yaw estimates converge). >= 1.
+  int estimator_warmup_samples = 12;
+  /// Capacity of the bounded telemetry queue (samples) and of the event queue. A consumer that
+  /// lags loses the newest records and the loss is counted. >= 16.
+  std::size_t telemetry_capacity = 4096;
+  std::size_t event_capacity = 1024;
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The safety supervisor's limits (docs/safety.md describes every reaction).
+struct SupervisorOptions {
+  double max_gnss_age_s = 0.3;      ///< Either GNSS fix older than this: fault. > 0.
+  double max_feedback_age_s = 0.3;  ///< Trailer feedback or tractor angle older: fault. > 0.
+  /// Samples in a row on which a solver may fail while its shifted plan is sent; one more and
+  /// the supervisor goes to the safe state. >= 0.
+  int max_fallback_samples = 3;
+  /// The independent watchdog sends the safe state itself when the loop has not completed a
+  /// sample for this long, s. > period.
+  double watchdog_timeout_s = 0.2;
+  /// Rejected protected frames (bad CRC, repeated or stale counter) tolerated within
+  /// e2e_window_s; more is a fault. Lost frames (counter gaps) are not errors. >= 0.
+  int max_e2e_errors = 5;
+  double e2e_window_s = 1.0;  ///< > 0.
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Everything the runtime needs. validate() checks every field and the combinations.
+struct RuntimeOptions {
+  /// Horizon, weights, limits, solver of the three structures (all are built at start-up, so
+  /// that a mode switch allocates nothing). controller.structure is not used: see initial_mode.
+  control::ControllerOptions controller;
+  Mode initial_mode = Mode::kCentralized;
+  /// The moving horizon estimator (sample_time_s is replaced by loop.period_s).
+  control::MheOptions estimator;
+  /// Nominal forward speed v of the models and the reference, m/s (the operator drives; the
+  /// speed is not on the bus in this design). > 0.
+  double speed_mps = 1.0;
+  /// The path to follow in field east/north metres; null = the default figure-8 (SPEC 3).
+  std::shared_ptr<const control::Path> path;
+  vio::GeodeticPoint field_origin = vio::kDefaultFieldOrigin;
+  vio::BusAddresses addresses;
+  TractorAngleSource tractor_angle_source = TractorAngleSource::kMachineInfo;
+  /// Engage guidance as soon as the supervisor allows it (after the estimator warm-up),
+  /// without an explicit request. The embedded simulation turns it on; on a vehicle an
+  /// operator (or fleet tool) engages explicitly.
+  bool engage_at_start = false;
+  LoopOptions loop;
+  SupervisorOptions supervisor;
+  /// Throws std::invalid_argument naming the field (e.g. "loop.period_s must be in (0.01, 1]").
+  void validate() const;
+};
+
+}  // namespace hitch::runtime
