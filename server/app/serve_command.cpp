@@ -294,8 +294,11 @@ int run_serve(const ServeArgs& args) {
 
   runtime::Runtime rt(config.runtime, *bus, runner.get());
   rt.start();
-  spdlog::info("control runtime on {} at {} Hz", rt.transport_name(),
-               1.0 / config.runtime.loop.period_s);
+  spdlog::info("control runtime on {} at {} Hz, scheduling {}", rt.transport_name(),
+               1.0 / config.runtime.loop.period_s, rt.scheduling());
+  if (rt.scheduling().rfind("normal:", 0) == 0) {
+    spdlog::warn("real-time priority refused: {}", rt.scheduling());
+  }
 
   const auto started = std::chrono::steady_clock::now();
   auto last_log = started;

@@ -603,6 +603,7 @@ void visit_schema(V& v, C& c) {
     v.integer("estimator_warmup_samples", l.estimator_warmup_samples, IntRange{1, 1000});
     v.integer("telemetry_capacity", l.telemetry_capacity, kQueueCapacity);
     v.integer("event_capacity", l.event_capacity, kQueueCapacity);
+    v.integer("realtime_priority", l.realtime_priority, IntRange{0, 98});
   });
   v.section("supervisor", [&] {
     auto& s = r.supervisor;

@@ -4,6 +4,7 @@
 // counts, never on durations.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <thread>
 
@@ -211,6 +212,24 @@ TEST(Runtime, VanishedVehicleLeadsToTheSafeState) {
   bench.vehicle->transport->close();
   ASSERT_TRUE(bench.wait_for(SupervisorState::kSafeState, 2s));
   EXPECT_EQ(bench.runtime->engage().refusal, Refusal::kFaultActive);
+}
+
+TEST(Runtime, RealtimePriorityIsAppliedOrRefusedWithTheReason) {
+  RuntimeOptions o = manual_options();
+  o.loop.realtime_priority = 30;
+  Bench bench(o);
+  EXPECT_EQ(bench.runtime->scheduling(), "normal");
+  bench.runtime->start();
+  // Root (as on CI and on a vehicle with CAP_SYS_NICE) gets SCHED_FIFO; others get the reason.
+  if (::geteuid() == 0) {
+    EXPECT_EQ(bench.runtime->scheduling(), "SCHED_FIFO 30 (watchdog 31)");
+  } else {
+    EXPECT_EQ(bench.runtime->scheduling().rfind("normal: SCHED_FIFO 30 refused", 0), 0u)
+        << bench.runtime->scheduling();
+  }
+  EXPECT_TRUE(bench.wait_for(SupervisorState::kStandby, 5s)) << "the loop runs either way";
+  o.loop.realtime_priority = 99;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
 TEST(Runtime, LossyDuplicatingReorderingLinkKeepsTrackingAndCountsTheRejections) {

@@ -73,6 +73,8 @@ void LoopOptions::validate() const {
           "loop.estimator_warmup_samples must be in [1, 1000]");
   require(telemetry_capacity >= 16 && telemetry_capacity <= (1u << 20),
           "loop.telemetry_capacity must be in [16, 1048576]");
+  require(realtime_priority >= 0 && realtime_priority <= 98,
+          "loop.realtime_priority must be in [0, 98] (0: normal scheduling)");
   require(event_capacity >= 16 && event_capacity <= (1u << 20),
           "loop.event_capacity must be in [16, 1048576]");
 }

@@ -1,10 +1,13 @@
 #include "hitch/runtime/runtime.hpp"
 
+#include <pthread.h>
 #include <readerwriterqueue/readerwriterqueue.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace hitch::runtime {
 
@@ -61,6 +64,27 @@ void Runtime::start() {
   last_sample_done_ns_.store(monotonic_now_ns());
   loop_worker_ = std::thread([this] { loop_thread(); });
   watchdog_worker_ = std::thread([this] { watchdog_thread(); });
+  const int priority = loop_->options().loop.realtime_priority;
+  if (priority > 0) {
+    sched_param loop_param{};
+    loop_param.sched_priority = priority;
+    sched_param watchdog_param{};
+    watchdog_param.sched_priority = priority + 1;
+    int rc = pthread_setschedparam(watchdog_worker_.native_handle(), SCHED_FIFO, &watchdog_param);
+    if (rc == 0) rc = pthread_setschedparam(loop_worker_.native_handle(), SCHED_FIFO, &loop_param);
+    if (rc == 0) {
+      scheduling_ = "SCHED_FIFO " + std::to_string(priority) + " (watchdog " +
+                    std::to_string(priority + 1) + ")";
+    } else {
+      // Back to normal for both, so that the watchdog is never below a real-time loop.
+      sched_param normal{};
+      (void)pthread_setschedparam(watchdog_worker_.native_handle(), SCHED_OTHER, &normal);
+      (void)pthread_setschedparam(loop_worker_.native_handle(), SCHED_OTHER, &normal);
+      scheduling_ = "normal: SCHED_FIFO " + std::to_string(priority) + " refused (" +
+                    std::strerror(rc) +
+                    "; needs CAP_SYS_NICE or LimitRTPRIO=" + std::to_string(priority + 1) + ")";
+    }
+  }
 }
 
 void Runtime::stop() {

@@ -60,6 +60,11 @@ struct LoopOptions {
   /// lags loses the newest records and the loss is counted. >= 16.
   std::size_t telemetry_capacity = 4096;
   std::size_t event_capacity = 1024;
+  /// 0: normal scheduling. 1..98: the loop thread runs SCHED_FIFO at this priority and the
+  /// watchdog one above it (so that it can pre-empt a runaway loop). Needs CAP_SYS_NICE or an
+  /// RLIMIT_RTPRIO at least this high (systemd LimitRTPRIO=); when refused the runtime keeps
+  /// normal scheduling and Runtime::scheduling() says why (the service logs it).
+  int realtime_priority = 0;
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };

@@ -21,6 +21,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "hitch/control/controllers/clock.hpp"
@@ -81,6 +82,10 @@ class Runtime {
   /// The path the loop follows.
   [[nodiscard]] const control::Path& path() const noexcept { return loop_->path(); }
 
+  /// How the threads are scheduled: "normal", "SCHED_FIFO 50 (watchdog 51)", or why the
+  /// configured real-time priority was refused. Valid after start().
+  [[nodiscard]] const std::string& scheduling() const noexcept { return scheduling_; }
+
   static constexpr std::chrono::milliseconds kRequestTimeout{1000};
 
  private:
@@ -101,6 +106,7 @@ class Runtime {
   std::unique_ptr<Queues> queues_;
   std::thread loop_worker_;
   std::thread watchdog_worker_;
+  std::string scheduling_ = "normal";
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_{false};
 
