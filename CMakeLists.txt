@@ -16,6 +16,7 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)  # libtomlplusplus-dev ships a CMake config (shared library)
 find_package(Threads REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Warnings are attached per target through this interface library (no directory-wide flags).
 add_library(hitch_warnings INTERFACE)
@@ -27,6 +28,7 @@ if(HITCH_WARNINGS_AS_ERRORS)
 endif()
 
 add_subdirectory(control)
+add_subdirectory(db)
 add_subdirectory(server)
 add_subdirectory(bench)
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "hitch/control/path/figure_eight.hpp"
 #include "hitch/control/sim/closed_loop.hpp"
 #include "hitch/vio/j1939.hpp"
 #include "runtime/lockstep_rig.hpp"
@@ -413,6 +414,53 @@ TEST(ControlLoop, NothingNonFiniteOrOutOfBoundsReachesTheBus) {
   const CommandFrames h = rig.loop.link().encode(huge);
   const auto hc = vio::decode_trailer_steering_command(h.frames[1]);
   EXPECT_NEAR(hc.message.angle_rad, -rig.loop.options().controller.limits.trailer_max_rad, 1e-4);
+}
+
+TEST(ControlLoop, PathSwitchOnlyWhileNotEngagedAndTheReferencesFollowIt) {
+  LockstepRig rig(rig_options(), vehicle_options());
+  ASSERT_TRUE(rig.run_until(engaged, 50));
+  for (int i = 0; i < 20; ++i) rig.step();
+  // The new path: the figure-8 moved 0.4 m north (a re-surveyed field, say).
+  const control::Path& old_path = *rig.loop.path();
+  {
+    const control::Path eight = control::make_figure_eight();
+    std::vector<Eigen::Vector2d> points;
+    for (double s_m = 0.0; s_m < eight.length_m(); s_m += 0.25) {
+      const control::PathPoint p = eight.at(s_m);
+      points.emplace_back(p.x_m, p.y_m + 0.4);
+    }
+    auto path = std::make_shared<const control::Path>(control::Path::from_polyline(points, true));
+    auto sw = rig.loop.make_path_switch(path);
+    rig.context.path_switch = sw.get();
+    const SampleResult& refused = rig.step();
+    EXPECT_EQ(refused.refusal, Refusal::kEngaged);
+    EXPECT_FALSE(sw->applied);
+    EXPECT_EQ(rig.loop.path().get(), &old_path);
+    rig.context.path_switch = nullptr;
+
+    rig.context.request = Request::kDisengage;
+    rig.step();
+    ASSERT_EQ(rig.telemetry.state, SupervisorState::kStandby);
+    rig.context.path_switch = sw.get();
+    EXPECT_EQ(rig.step().refusal, Refusal::kNone);
+    rig.context.path_switch = nullptr;
+    EXPECT_TRUE(sw->applied);
+    EXPECT_EQ(rig.loop.path(), path);
+    EXPECT_EQ(sw->path.get(), &old_path) << "the old path goes back to the requester";
+    bool event = false;
+    for (const RuntimeEvent& e : rig.events) event |= e.kind == EventKind::kPathChanged;
+    EXPECT_TRUE(event);
+    // The references now lie on the new path, 0.4 m from the old one.
+    const control::Pose2& ref = rig.telemetry.tractor_reference;
+    EXPECT_LT(path->project(ref.x_m, ref.y_m).distance_m, 1e-6);
+    EXPECT_NEAR(old_path.project(ref.x_m, ref.y_m).distance_m, 0.4, 0.05);
+  }
+  rig.context.request = Request::kEngage;
+  rig.step();
+  EXPECT_TRUE(engaged(rig.telemetry));
+  for (int i = 0; i < 150; ++i) rig.step();
+  EXPECT_TRUE(engaged(rig.telemetry));
+  EXPECT_LT(rig.telemetry.tractor_error_m, 0.15) << "converged onto the moved path";
 }
 
 TEST(ControlLoop, RunSampleDoesNotAllocate) {

@@ -111,6 +111,26 @@ TEST(Runtime, RequestsFromAnotherThreadAreAnsweredAtASampleBoundary) {
   EXPECT_EQ(bench.runtime->engage().refusal, Refusal::kStopped);
 }
 
+TEST(Runtime, PathRequestsAreRefusedWhileEngagedAndApplyOtherwise) {
+  RuntimeOptions o;
+  o.engage_at_start = true;
+  Bench bench(o);
+  bench.runtime->start();
+  ASSERT_TRUE(bench.wait_for(SupervisorState::kEngaged, 5s));
+  const std::shared_ptr<const control::Path> initial = bench.runtime->active_path();
+  ASSERT_TRUE(initial);
+  auto line = std::make_shared<const control::Path>(
+      control::PathBuilder(control::Pose2{0.0, 0.0, 0.0}).line(200.0).build(false));
+  const RequestResult refused = bench.runtime->request_path(line);
+  EXPECT_EQ(refused.refusal, Refusal::kEngaged);
+  EXPECT_EQ(bench.runtime->active_path(), initial);
+  ASSERT_TRUE(bench.runtime->disengage().accepted);
+  const RequestResult accepted = bench.runtime->request_path(line);
+  EXPECT_TRUE(accepted.accepted) << to_string(accepted.refusal);
+  EXPECT_EQ(bench.runtime->active_path(), line);
+  EXPECT_THROW((void)bench.runtime->request_path(nullptr), std::invalid_argument);
+}
+
 TEST(Runtime, ALaggingTelemetryConsumerLosesRecordsNotSamples) {
   RuntimeOptions o = manual_options();
   o.loop.telemetry_capacity = 16;

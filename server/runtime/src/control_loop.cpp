@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "hitch/control/metrics/metrics.hpp"
 #include "hitch/control/path/figure_eight.hpp"
@@ -68,8 +69,10 @@ ControlLoop::ControlLoop(const RuntimeOptions& options, const control::Clock* cl
       clock_(clock),
       output_(options_.controller.horizon.horizon_steps),
       handover_(2, options_.controller.horizon.horizon_steps),
-      tractor_tracker_(path_, reference_options(options_)),
-      trailer_tracker_(path_, reference_options(options_)),
+      tractor_tracker_(
+          std::make_unique<control::BodyReferenceTracker>(path_, reference_options(options_))),
+      trailer_tracker_(
+          std::make_unique<control::BodyReferenceTracker>(path_, reference_options(options_))),
       tractor_ref_(options_.controller.horizon.horizon_steps),
       trailer_ref_(options_.controller.horizon.horizon_steps),
       mode_(options_.initial_mode),
@@ -121,6 +124,34 @@ void ControlLoop::switch_mode(Mode to, SampleResult& r, const SampleContext& c) 
   mode_code_.store(static_cast<std::uint8_t>(mode_), std::memory_order_relaxed);
 }
 
+std::unique_ptr<PathSwitch> ControlLoop::make_path_switch(
+    std::shared_ptr<const control::Path> path) const {
+  if (!path) throw std::invalid_argument("path switch: null path");
+  auto s = std::make_unique<PathSwitch>();
+  s->tractor = std::make_unique<control::BodyReferenceTracker>(path, reference_options(options_));
+  s->trailer = std::make_unique<control::BodyReferenceTracker>(path, reference_options(options_));
+  s->path = std::move(path);
+  return s;
+}
+
+void ControlLoop::switch_path(PathSwitch& s, SampleResult& r, const SampleContext& c) noexcept {
+  if (supervisor_.state() == SupervisorState::kEngaged) {
+    r.refusal = Refusal::kEngaged;
+    add_event(r, c, EventKind::kRequestRefused);
+    r.events[static_cast<std::size_t>(r.event_count - 1)].refusal = Refusal::kEngaged;
+    return;
+  }
+  // Swap, so that the old path and trackers go back to the requester (freed off this thread).
+  std::swap(path_, s.path);
+  std::swap(tractor_tracker_, s.tractor);
+  std::swap(trailer_tracker_, s.trailer);
+  tractor_tracker_->reset();  // the next update projects globally onto the new path
+  trailer_tracker_->reset();
+  for (auto& controller : controllers_) controller->reset();  // plans made for the old path
+  s.applied = true;
+  add_event(r, c, EventKind::kPathChanged);
+}
+
 void ControlLoop::estimate(const SampleContext& c, SampleTelemetry& t) noexcept {
   const LinkMeasurements& m = link_.measurements();
   const bool have_tractor = m.tractor_gnss.received_ns != 0;
@@ -135,8 +166,8 @@ void ControlLoop::estimate(const SampleContext& c, SampleTelemetry& t) noexcept 
     prior << m.tractor_gnss.east_m, m.tractor_gnss.north_m, yaw, m.trailer_gnss.east_m,
         m.trailer_gnss.north_m, yaw;
     estimator_.reset(prior, control::SlipParameters{});
-    tractor_tracker_.reset();
-    trailer_tracker_.reset();
+    tractor_tracker_->reset();
+    trailer_tracker_->reset();
     estimator_started_ = true;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -189,6 +220,7 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   t.measured_steer_rad = measured;
 
   if (c.watchdog_tripped) add_event(r, c, EventKind::kWatchdogTripped);
+  if (c.path_switch != nullptr) switch_path(*c.path_switch, r, c);
   if (c.requested_mode) switch_mode(*c.requested_mode, r, c);
 
   estimate(c, t);
@@ -197,8 +229,8 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   bool solved = false;
   if (estimator_started_ && estimator_ok_) {
     const control::State& x = e.state;
-    tractor_tracker_.update(x(control::kXt), x(control::kYt), x(control::kPsiT), tractor_ref_);
-    trailer_tracker_.update(x(control::kXi), x(control::kYi), x(control::kPsiI), trailer_ref_);
+    tractor_tracker_->update(x(control::kXt), x(control::kYt), x(control::kPsiT), tractor_ref_);
+    trailer_tracker_->update(x(control::kXi), x(control::kYi), x(control::kPsiI), trailer_ref_);
     if (controller != nullptr) {
       control::ControllerInput in;
       in.estimate = x;
@@ -241,7 +273,7 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   const SupervisorState before = supervisor_.state();
   const SupervisorDecision d = supervisor_.update(s, request);
   if (d.state == SupervisorState::kEngaged) engage_pending_ = false;
-  if (c.request != Request::kNone) r.refusal = d.refusal;
+  if (c.request != Request::kNone) r.refusal = d.refusal;  // (a path refusal is set above)
 
   // Events: state changes, faults raised and cleared, refused requests.
   if (d.changed()) {
@@ -308,9 +340,9 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
                            trailer_ref_.pose(2, 0)};
     t.progress_m = tractor_ref_.progress_m;
     const control::PathProjection pt = path_->project_near(
-        e.state(control::kXt), e.state(control::kYt), tractor_tracker_.last_s_m(), 2.0, 6.0);
+        e.state(control::kXt), e.state(control::kYt), tractor_tracker_->last_s_m(), 2.0, 6.0);
     const control::PathProjection pi = path_->project_near(
-        e.state(control::kXi), e.state(control::kYi), trailer_tracker_.last_s_m(), 2.0, 6.0);
+        e.state(control::kXi), e.state(control::kYi), trailer_tracker_->last_s_m(), 2.0, 6.0);
     t.tractor_error_m = pt.distance_m;
     t.trailer_error_m = pi.distance_m;
     t.tractor_on_curve = std::abs(pt.point.curvature_per_m) > control::kCurvedThresholdPerM;
@@ -353,6 +385,7 @@ std::string_view to_string(EventKind kind) noexcept {
     case EventKind::kFaultRaised: return "fault_raised";
     case EventKind::kFaultCleared: return "fault_cleared";
     case EventKind::kRequestRefused: return "request_refused";
+    case EventKind::kPathChanged: return "path_changed";
     case EventKind::kWatchdogTripped: return "watchdog_tripped";
     case EventKind::kStopped: return "stopped";
   }

@@ -52,7 +52,8 @@ Runtime::Runtime(const RuntimeOptions& options, vio::CanTransport& transport,
     : transport_(transport),
       clock_(std::make_unique<MonotonicClock>()),
       loop_(std::make_unique<ControlLoop>(options, clock_.get(), runner, hooks)),
-      queues_(std::make_unique<Queues>(loop_->options().loop)) {
+      queues_(std::make_unique<Queues>(loop_->options().loop)),
+      active_path_(loop_->path()) {
   mode_.store(loop_->mode());
 }
 
@@ -146,6 +147,7 @@ void Runtime::loop_thread() {
     if (has_request) {
       context.requested_mode = pending.mode;
       context.request = pending.request;
+      context.path_switch = pending.path_switch.get();
     }
     const SampleResult& result = loop_->run_sample(context, telemetry);
 
@@ -174,6 +176,9 @@ void Runtime::loop_thread() {
       answer_.faults = telemetry.faults;
       answer_.mode = loop_->mode();
       answer_.state = loop_->state();
+      // Drop the loop's reference first: the waiting requester then holds the last one and
+      // frees the old path off this thread (only a requester that timed out leaves it here).
+      pending.path_switch.reset();
       answered_id_.store(pending.id, std::memory_order_release);
     }
     publish(result, telemetry);
@@ -261,6 +266,24 @@ RequestResult Runtime::request_mode(Mode mode, std::chrono::milliseconds timeout
   Pending p;
   p.mode = mode;
   return submit(p, timeout);
+}
+
+RequestResult Runtime::request_path(std::shared_ptr<const control::Path> path,
+                                    std::chrono::milliseconds timeout) {
+  Pending p;
+  p.path_switch = loop_->make_path_switch(path);  // allocates here, not in the loop
+  const std::shared_ptr<PathSwitch> keep = p.path_switch;
+  RequestResult r = submit(p, timeout);
+  if (r.accepted && keep->applied) {
+    std::lock_guard<std::mutex> lock(path_mutex_);
+    active_path_ = std::move(path);
+  }
+  return r;
+}
+
+std::shared_ptr<const control::Path> Runtime::active_path() const {
+  std::lock_guard<std::mutex> lock(path_mutex_);
+  return active_path_;
 }
 
 RequestResult Runtime::engage(std::chrono::milliseconds timeout) {

@@ -25,6 +25,7 @@ std::string_view to_string(Refusal refusal) noexcept {
     case Refusal::kQueueFull: return "queue_full";
     case Refusal::kTimeout: return "timeout";
     case Refusal::kStopped: return "stopped";
+    case Refusal::kEngaged: return "engaged";
   }
   return "unknown";
 }

@@ -35,6 +35,16 @@ struct LoopHooks {
   std::function<control::SolverFactory(control::SolverFactory)> wrap_solvers;
 };
 
+/// A new path with its reference trackers, built off the loop's thread (it allocates) by
+/// make_path_switch(); the loop swaps it in at a sample boundary and leaves the old path and
+/// trackers in the object, so that they are freed by the requester, not by the loop.
+struct PathSwitch {
+  std::shared_ptr<const control::Path> path;
+  std::unique_ptr<control::BodyReferenceTracker> tractor;
+  std::unique_ptr<control::BodyReferenceTracker> trailer;
+  bool applied = false;  ///< Set by the loop when it took the new path.
+};
+
 /// What the loop's thread knows about this sample besides the frames.
 struct SampleContext {
   std::int64_t scheduled_ns = 0;  ///< When the sample was due (CLOCK_MONOTONIC).
@@ -44,6 +54,8 @@ struct SampleContext {
   bool send_failed = false;            ///< Some command frame of the previous sample was not sent.
   std::optional<Mode> requested_mode;  ///< Switch to this mode at this sample.
   Request request = Request::kNone;    ///< Engage / disengage.
+  /// Follow this path from this sample on; refused (Refusal::kEngaged) while engaged.
+  PathSwitch* path_switch = nullptr;
 };
 
 inline constexpr int kMaxEventsPerSample = 8;
@@ -72,6 +84,11 @@ class ControlLoop {
   /// and the events. The result stays valid until the next call.
   const SampleResult& run_sample(const SampleContext& context, SampleTelemetry& telemetry) noexcept;
 
+  /// Builds a path switch for `path` with this loop's reference options (allocates; call it
+  /// on any thread but the loop's). Throws std::invalid_argument for a null path.
+  [[nodiscard]] std::unique_ptr<PathSwitch> make_path_switch(
+      std::shared_ptr<const control::Path> path) const;
+
   /// The frames of the safe state at the last measured angles (for the watchdog thread:
   /// thread-safe, reads only atomics and constants).
   [[nodiscard]] CommandFrames safe_frames() const noexcept;
@@ -80,7 +97,8 @@ class ControlLoop {
   [[nodiscard]] SupervisorState state() const noexcept { return supervisor_.state(); }
   [[nodiscard]] const VehicleLink& link() const noexcept { return link_; }
   [[nodiscard]] const RuntimeOptions& options() const noexcept { return options_; }
-  [[nodiscard]] const control::Path& path() const noexcept { return *path_; }
+  /// The path being followed (the loop's thread only: a path switch replaces it).
+  [[nodiscard]] const std::shared_ptr<const control::Path>& path() const noexcept { return path_; }
   [[nodiscard]] std::uint64_t samples() const noexcept { return index_; }
 
  private:
@@ -88,6 +106,7 @@ class ControlLoop {
   void switch_mode(Mode to, SampleResult& r, const SampleContext& c) noexcept;
   void estimate(const SampleContext& c, SampleTelemetry& t) noexcept;
   void add_event(SampleResult& r, const SampleContext& c, EventKind kind) noexcept;
+  void switch_path(PathSwitch& s, SampleResult& r, const SampleContext& c) noexcept;
 
   RuntimeOptions options_;
   std::shared_ptr<const control::Path> path_;
@@ -99,8 +118,8 @@ class ControlLoop {
   std::array<std::unique_ptr<control::Controller>, 3> controllers_;
   control::ControllerOutput output_;
   Eigen::Matrix<double, 2, Eigen::Dynamic> handover_;
-  control::BodyReferenceTracker tractor_tracker_;
-  control::BodyReferenceTracker trailer_tracker_;
+  std::unique_ptr<control::BodyReferenceTracker> tractor_tracker_;
+  std::unique_ptr<control::BodyReferenceTracker> trailer_tracker_;
   control::HorizonReference tractor_ref_;
   control::HorizonReference trailer_ref_;
   double tractor_s_hint_m_ = 0.0;

@@ -79,8 +79,14 @@ class Runtime {
   [[nodiscard]] SupervisorState state() const noexcept { return state_.load(); }
   [[nodiscard]] const RuntimeOptions& options() const noexcept { return loop_->options(); }
   [[nodiscard]] std::string_view transport_name() const noexcept { return transport_.name(); }
-  /// The path the loop follows.
-  [[nodiscard]] const control::Path& path() const noexcept { return loop_->path(); }
+  /// Follow `path` from the next sample on (e.g. an uploaded trajectory). Refused with
+  /// Refusal::kEngaged while guidance is engaged: only between runs or with guidance off. The
+  /// reference trackers are built here, on the caller's thread (the loop allocates nothing).
+  /// Throws std::invalid_argument for a null path.
+  RequestResult request_path(std::shared_ptr<const control::Path> path,
+                             std::chrono::milliseconds timeout = kRequestTimeout);
+  /// The path the loop follows (as of the last accepted request_path()). Thread-safe.
+  [[nodiscard]] std::shared_ptr<const control::Path> active_path() const;
 
   /// How the threads are scheduled: "normal", "SCHED_FIFO 50 (watchdog 51)", or why the
   /// configured real-time priority was refused. Valid after start().
@@ -94,6 +100,7 @@ class Runtime {
     std::uint64_t id = 0;
     std::optional<Mode> mode;
     Request request = Request::kNone;
+    std::shared_ptr<PathSwitch> path_switch;  ///< Kept alive by the loop until it answers.
   };
   RequestResult submit(const Pending& pending, std::chrono::milliseconds timeout);
   void loop_thread();
@@ -110,7 +117,9 @@ class Runtime {
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_{false};
 
-  std::mutex request_mutex_;  ///< Producer side only: one request in flight.
+  std::mutex request_mutex_;       ///< Producer side only: one request in flight.
+  mutable std::mutex path_mutex_;  ///< Guards active_path_ (never taken by the loop).
+  std::shared_ptr<const control::Path> active_path_;
   std::uint64_t next_request_id_ = 1;
   std::atomic<std::uint64_t> answered_id_{0};
   RequestResult answer_;  ///< Written by the loop before answered_id_ (release).

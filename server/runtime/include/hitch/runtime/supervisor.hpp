@@ -78,6 +78,7 @@ enum class Refusal : std::uint8_t {
   kQueueFull,   ///< The loop's request mailbox is full (retry).
   kTimeout,     ///< The loop did not answer in time (it is stalled or stopped).
   kStopped,     ///< The runtime is not running.
+  kEngaged,     ///< Not while guidance is engaged (e.g. changing the path): disengage first.
 };
 [[nodiscard]] std::string_view to_string(Refusal refusal) noexcept;
 

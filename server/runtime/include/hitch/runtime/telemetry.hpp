@@ -82,6 +82,7 @@ enum class EventKind : std::uint8_t {
   kFaultRaised,      ///< `faults` newly active.
   kFaultCleared,     ///< `faults` no longer active.
   kRequestRefused,   ///< A request was refused; `refusal` says why.
+  kPathChanged,      ///< A new path is followed from this sample on.
   kWatchdogTripped,  ///< The watchdog sent the safe state because the loop stalled.
   kStopped,          ///< The loop ended.
 };
