@@ -85,6 +85,7 @@ void log_event(const runtime::RuntimeEvent& e) {
       spdlog::warn("request refused: {} (faults: {})", runtime::to_string(e.refusal),
                    fault_names(e.faults));
       break;
+    case EventKind::kPathChanged: spdlog::info("path changed (sample {})", e.sample_index); break;
     case EventKind::kWatchdogTripped: spdlog::error("watchdog tripped"); break;
     case EventKind::kStopped:
       spdlog::info("control loop stopped after {} samples", e.sample_index);
