@@ -15,6 +15,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)  # libtomlplusplus-dev ships a CMake config (shared library)
 find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Beast and Asio are header-only: Boost::headers, no components
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
 

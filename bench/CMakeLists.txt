@@ -23,3 +23,8 @@ else()
   message(STATUS "Google Benchmark not found: hitch_micro_bench is not built "
                  "(apt-get install libbenchmark-dev)")
 endif()
+
+# hitch_store_bench: the SQLite run store's sustained insert rate and one-hour query
+# (docs/store.md, "Measured").
+add_executable(hitch_store_bench hitch_store_bench.cpp)
+target_link_libraries(hitch_store_bench PRIVATE hitch::db hitch::warnings)

@@ -9,7 +9,7 @@ PACKAGES=(
   coinor-libipopt-dev libeigen3-dev libboost-dev nlohmann-json3-dev libsqlite3-dev
   libcli11-dev libspdlog-dev libfmt-dev libtomlplusplus-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
-  python3-can python3-canmatrix libreaderwriterqueue-dev
+  python3-can python3-canmatrix libreaderwriterqueue-dev libssl-dev
 )
 
 # Names of the packages in PACKAGES that are not fully installed.

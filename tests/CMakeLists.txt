@@ -16,7 +16,9 @@ add_subdirectory(app)
 add_subdirectory(vio)
 add_subdirectory(vehicle)
 add_subdirectory(runtime)
+add_subdirectory(trajectory)
 add_subdirectory(db)
+add_subdirectory(http)
 
 # control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
 add_test(NAME architecture.control_has_no_io_dependencies

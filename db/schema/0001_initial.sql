@@ -28,8 +28,9 @@ CREATE INDEX runs_controller_started ON runs (controller, started_unix_ms, id);
 CREATE INDEX runs_trajectory_started ON runs (trajectory_id, started_unix_ms, id);
 CREATE INDEX runs_running ON runs (state) WHERE state = 'running';
 
--- One row per control sample (0.1 s). NULL in a REAL column is a NaN (SQLite stores NaN as
--- NULL); the true_* columns are NULL unless has_truth, the agent1_* ones unless agent_count = 2.
+-- One row per control sample (0.1 s). The columns are what history queries filter, sort or
+-- aggregate on; the other fields are packed into `payload` (fixed layout, docs/store.md: reading
+-- 51 separate columns made the one-hour query ~3x slower). A NULL in a REAL column is a NaN.
 CREATE TABLE samples (
   run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
   sample_index INTEGER NOT NULL,
@@ -39,25 +40,14 @@ CREATE TABLE samples (
   state INTEGER NOT NULL,
   faults INTEGER NOT NULL,
   steering INTEGER NOT NULL,
-  x_t_m REAL, y_t_m REAL, psi_t_rad REAL, x_i_m REAL, y_i_m REAL, psi_i_rad REAL,
-  mu REAL, kappa REAL, eta REAL,
-  ref_tractor_x_m REAL, ref_tractor_y_m REAL, ref_trailer_x_m REAL, ref_trailer_y_m REAL,
-  tractor_error_m REAL, trailer_error_m REAL,
-  tractor_on_curve INTEGER NOT NULL, trailer_on_curve INTEGER NOT NULL,
-  cmd_tractor_rad REAL, cmd_trailer_rad REAL, meas_tractor_rad REAL, meas_trailer_rad REAL,
-  lateness_s REAL, gnss_to_command_s REAL,
-  progress_m REAL,
-  agent_count INTEGER NOT NULL,
-  agent0_id INTEGER, agent0_status INTEGER, agent0_fallback INTEGER,
-  agent0_preparation_s REAL, agent0_feedback_s REAL,
-  agent1_id INTEGER, agent1_status INTEGER, agent1_fallback INTEGER,
-  agent1_preparation_s REAL, agent1_feedback_s REAL,
-  estimator_preparation_s REAL, estimator_feedback_s REAL, estimator_status INTEGER NOT NULL,
-  has_truth INTEGER NOT NULL,
-  true_x_t_m REAL, true_y_t_m REAL, true_x_i_m REAL, true_y_i_m REAL
+  tractor_error_m REAL,
+  trailer_error_m REAL,
+  lateness_s REAL,
+  payload BLOB NOT NULL  -- layout 1: 1 byte layout, 29 little-endian IEEE doubles, 11 bytes
 );
 CREATE UNIQUE INDEX samples_run_index ON samples (run_id, sample_index);
-CREATE INDEX samples_run_time ON samples (run_id, t_s);
+-- Time ranges in time order, decimation (sample_index % n) decided on the index alone.
+CREATE INDEX samples_run_time ON samples (run_id, t_s, sample_index);
 
 -- Mode switches, faults, supervisor actions. run_id NULL: not in a run.
 CREATE TABLE events (

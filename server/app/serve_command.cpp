@@ -23,6 +23,9 @@
 #include "hitch/vehicle/virtual_vehicle.hpp"
 #include "hitch/vio/socketpair_transport.hpp"
 #include "hitch/vio/transport_uri.hpp"
+#include "run_recorder.hpp"
+#include "telemetry_hub.hpp"
+#include "telemetry_log.hpp"
 #include "thread_pair_runner.hpp"
 
 namespace hitch::app {
@@ -34,17 +37,6 @@ std::atomic<int> g_operator_request{0};  // SIGUSR1 engage, SIGUSR2 disengage (u
 extern "C" void on_serve_stop_signal(int signal_number) { g_signal.store(signal_number); }
 extern "C" void on_serve_operator_signal(int signal_number) {
   g_operator_request.store(signal_number);
-}
-
-std::string fault_names(std::uint32_t faults) {
-  std::string out;
-  for (int bit = 0; bit < runtime::fault::kCount; ++bit) {
-    const std::uint32_t b = 1u << bit;
-    if ((faults & b) == 0) continue;
-    if (!out.empty()) out += ",";
-    out += runtime::fault::name(b);
-  }
-  return out.empty() ? "none" : out;
 }
 
 void handle_operator_request(runtime::Runtime& rt) {
@@ -60,130 +52,6 @@ void handle_operator_request(runtime::Runtime& rt) {
                  engage ? 1 : 2, runtime::to_string(r.refusal), fault_names(r.faults));
   }
 }
-
-void log_event(const runtime::RuntimeEvent& e) {
-  using runtime::EventKind;
-  switch (e.kind) {
-    case EventKind::kStarted:
-      spdlog::info("control loop started (sample {})", e.sample_index);
-      break;
-    case EventKind::kModeChanged:
-      spdlog::info("mode {} -> {}", runtime::to_string(e.from_mode), runtime::to_string(e.to_mode));
-      break;
-    case EventKind::kStateChanged:
-      if (e.to_state == runtime::SupervisorState::kSafeState) {
-        spdlog::warn("SAFE STATE: steering held, guidance not active (faults: {})",
-                     fault_names(e.faults));
-      } else {
-        spdlog::info("supervisor {} -> {}", runtime::to_string(e.from_state),
-                     runtime::to_string(e.to_state));
-      }
-      break;
-    case EventKind::kFaultRaised: spdlog::warn("fault raised: {}", fault_names(e.faults)); break;
-    case EventKind::kFaultCleared: spdlog::info("fault cleared: {}", fault_names(e.faults)); break;
-    case EventKind::kRequestRefused:
-      spdlog::warn("request refused: {} (faults: {})", runtime::to_string(e.refusal),
-                   fault_names(e.faults));
-      break;
-    case EventKind::kPathChanged: spdlog::info("path changed (sample {})", e.sample_index); break;
-    case EventKind::kWatchdogTripped: spdlog::error("watchdog tripped"); break;
-    case EventKind::kStopped:
-      spdlog::info("control loop stopped after {} samples", e.sample_index);
-      break;
-  }
-}
-
-/// Median and 99th percentile (nearest rank) of `v` (sorted in place); 0 when empty.
-struct Quantiles {
-  double p50 = 0.0;
-  double p99 = 0.0;
-  double max = 0.0;
-};
-Quantiles quantiles(std::vector<double>& v) {
-  Quantiles q;
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  auto at = [&v](double p) {
-    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
-  };
-  q.p50 = at(0.50);
-  q.p99 = at(0.99);
-  q.max = v.back();
-  return q;
-}
-
-/// The telemetry consumer: statistics for the log, optional CSV rows. Not real-time: when it
-/// lags, the loop drops records and counts them (RuntimeCounters::telemetry_dropped).
-class TelemetrySink {
- public:
-  explicit TelemetrySink(const std::string& csv_path) {
-    if (csv_path.empty()) return;
-    csv_.open(csv_path, std::ios::out | std::ios::trunc);
-    if (!csv_) {
-      throw std::system_error(errno, std::generic_category(),
-                              "--telemetry-csv: cannot open '" + csv_path + "'");
-    }
-    csv_ << "index,scheduled_ns,lateness_ms,loop_duration_ms,gnss_to_command_ms,"
-            "tractor_gnss_age_ms,trailer_gnss_age_ms,mode,state,faults,steering,"
-            "x_t,y_t,psi_t,x_i,y_i,psi_i,mu,kappa,eta,cmd_tractor_rad,cmd_trailer_rad,"
-            "tractor_error_m,trailer_error_m,progress_m,prep_wall_ms,feedback_wall_ms\n";
-  }
-
-  void add(const runtime::SampleTelemetry& t) {
-    lateness_s_.push_back(t.lateness_s);
-    window_lateness_s_.push_back(t.lateness_s);
-    if (t.gnss_to_command_s >= 0.0) {
-      latency_s_.push_back(t.gnss_to_command_s);
-      window_latency_s_.push_back(t.gnss_to_command_s);
-    }
-    last_ = t;
-    if (!csv_.is_open()) return;
-    csv_ << t.index << ',' << t.scheduled_ns << ',' << t.lateness_s * 1e3 << ','
-         << t.loop_duration_s * 1e3 << ',' << t.gnss_to_command_s * 1e3 << ','
-         << std::min(t.tractor_gnss_age_s, 1e6) * 1e3 << ','
-         << std::min(t.trailer_gnss_age_s, 1e6) * 1e3 << ',' << runtime::to_string(t.mode) << ','
-         << runtime::to_string(t.state) << ',' << t.faults << ',' << (t.steering ? 1 : 0);
-    for (int i = 0; i < 6; ++i) csv_ << ',' << t.estimate(i);
-    csv_ << ',' << t.slip.mu << ',' << t.slip.kappa << ',' << t.slip.eta << ','
-         << t.command.tractor_rad << ',' << t.command.trailer_rad << ',' << t.tractor_error_m << ','
-         << t.trailer_error_m << ',' << t.progress_m << ',' << t.preparation_wall_s * 1e3 << ','
-         << t.feedback_wall_s * 1e3 << '\n';
-  }
-
-  void log_window(const runtime::RuntimeCounters& c) {
-    const Quantiles l = quantiles(window_lateness_s_);
-    const Quantiles g = quantiles(window_latency_s_);
-    spdlog::info(
-        "sample {}: {} {}, errors {:.3f}/{:.3f} m (estimated), progress {:.1f} m, lateness "
-        "p50/p99 {:.3f}/{:.3f} ms, GNSS->command p50/p99 {:.3f}/{:.3f} ms, dropped {}",
-        last_.index, runtime::to_string(last_.mode), runtime::to_string(last_.state),
-        last_.tractor_error_m, last_.trailer_error_m, last_.progress_m, l.p50 * 1e3, l.p99 * 1e3,
-        g.p50 * 1e3, g.p99 * 1e3, c.telemetry_dropped);
-    window_lateness_s_.clear();
-    window_latency_s_.clear();
-  }
-
-  void finish(const runtime::RuntimeCounters& c) {
-    const Quantiles l = quantiles(lateness_s_);
-    const Quantiles g = quantiles(latency_s_);
-    spdlog::info(
-        "loop statistics: {} samples, lateness p50 {:.3f} ms p99 {:.3f} ms max {:.3f} ms; "
-        "GNSS frame -> steering frame p50 {:.3f} ms p99 {:.3f} ms ({} fixes); overruns {}, "
-        "telemetry dropped {}, watchdog trips {}, send failures {}",
-        c.samples, l.p50 * 1e3, l.p99 * 1e3, l.max * 1e3, g.p50 * 1e3, g.p99 * 1e3,
-        latency_s_.size(), c.overruns, c.telemetry_dropped, c.watchdog_trips, c.send_failures);
-    if (csv_.is_open()) {
-      csv_.flush();
-      if (!csv_) throw std::runtime_error("--telemetry-csv: write failed");
-    }
-  }
-
- private:
-  std::ofstream csv_;
-  std::vector<double> lateness_s_, latency_s_, window_lateness_s_, window_latency_s_;
-  runtime::SampleTelemetry last_;
-};
 
 /// The embedded virtual vehicle on its own thread (transport `inproc`).
 class EmbeddedVehicle {
@@ -291,10 +159,30 @@ int run_serve(const ServeArgs& args) {
   }
   std::unique_ptr<ThreadPairRunner> runner;
   if (config.agent_threads == 2) runner = std::make_unique<ThreadPairRunner>();
-  TelemetrySink sink(args.telemetry_csv);
+  TelemetryLog log(args.telemetry_csv);
+
+  // The run store: every engaged stretch is a run, with its samples, events and summary.
+  const std::filesystem::path db_file = std::filesystem::path(config.data_dir) / "hitch.db";
+  db::StoreWriter store(db_file, db::StoreOptions{});
+  spdlog::info("run store {}", db_file.string());
+  for (const std::int64_t id : store.runs_aborted_at_open()) {
+    spdlog::warn("run {} was interrupted (the service did not stop cleanly): marked aborted", id);
+  }
+  RunContext run_context;
+  run_context.scenario_or_transport =
+      uri.kind == vio::TransportKind::kInProcess
+          ? "inproc " + config.scenario + " seed " + std::to_string(config.seed)
+          : config.transport;
+  run_context.config_json = serve_config_json(config);
+  run_context.limits = config.runtime.controller.limits;
+  RunRecorder recorder(store, run_context);
 
   runtime::Runtime rt(config.runtime, *bus, runner.get());
+  TelemetryHub hub(rt);
+  hub.add_observer(&log);
+  hub.add_observer(&recorder);
   rt.start();
+  hub.start();
   spdlog::info("control runtime on {} at {} Hz, scheduling {}", rt.transport_name(),
                1.0 / config.runtime.loop.period_s, rt.scheduling());
   if (rt.scheduling().rfind("normal:", 0) == 0) {
@@ -302,37 +190,24 @@ int run_serve(const ServeArgs& args) {
   }
 
   const auto started = std::chrono::steady_clock::now();
-  auto last_log = started;
-  runtime::SampleTelemetry t;
-  runtime::RuntimeEvent e;
   while (g_signal.load() == 0) {
     handle_operator_request(rt);
-    bool any = false;
-    while (rt.pop_event(e)) {
-      log_event(e);
-      any = true;
-    }
-    while (rt.pop_telemetry(t)) {
-      sink.add(t);
-      any = true;
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_log >= std::chrono::seconds(10)) {
-      sink.log_window(rt.counters());
-      last_log = now;
-    }
     if (args.duration_s > 0.0 &&
-        std::chrono::duration<double>(now - started).count() >= args.duration_s) {
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >=
+            args.duration_s) {
       break;
     }
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (g_signal.load() != 0) spdlog::info("signal {}: stopping", g_signal.load());
   rt.stop();
-  while (rt.pop_event(e)) log_event(e);
-  while (rt.pop_telemetry(t)) sink.add(t);
+  hub.stop();  // drains the last records (the stop event ends the run)
   embedded.reset();
-  sink.finish(rt.counters());
+  store.close();
+  const db::WriterStats ws = store.stats();
+  spdlog::info("run store: {} samples and {} events written, {} dropped, {} batches",
+               ws.samples_written, ws.events_written, ws.dropped(), ws.batches);
+  log.finish(rt.counters());
   return kExitOk;
 }
 

@@ -34,5 +34,12 @@ if(SYSTEMD_ANALYZE_EXE)
 endif()
 
 hitch_add_test(test_serve_command test_serve_command.cpp)
+target_link_libraries(test_serve_command PRIVATE hitch::db)
 target_compile_definitions(test_serve_command PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
 add_dependencies(test_serve_command hitch)
+
+hitch_add_test(test_telemetry_hub test_telemetry_hub.cpp)
+target_link_libraries(test_telemetry_hub PRIVATE hitch_app_lib)
+
+hitch_add_test(test_run_recorder test_run_recorder.cpp)
+target_link_libraries(test_run_recorder PRIVATE hitch_app_lib)

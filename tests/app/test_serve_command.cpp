@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "hitch/db/store.hpp"
 #include "support/background_process.hpp"
 #include "support/hitch_process.hpp"
 
@@ -78,6 +79,36 @@ TEST_F(ServeCommand, OperatorEngagesAndDisengagesWithSignals) {
   EXPECT_NE(err.find("disengage (SIGUSR2) accepted: standby"), std::string::npos) << err;
   EXPECT_EQ(err.find("supervisor standby -> engaged"), err.rfind("supervisor standby -> engaged"))
       << "engaged exactly once: " << err;
+}
+
+TEST_F(ServeCommand, RunsAreStoredAndAKilledRunIsMarkedAbortedAtTheNextStart) {
+  const std::string data = file("data").string();
+  {
+    testing::BackgroundProcess serve(HITCH_EXE, {"serve", "--data", data},
+                                     file("out1.txt").string(), file("err1.txt").string());
+    ASSERT_GT(serve.pid(), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(4000));  // engaged for ~2.5 s
+    serve.signal(SIGKILL);
+    serve.wait(std::chrono::seconds(5));
+  }
+  const testing::Outcome second = run({"serve", "--data", data, "--duration", "3"});
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(second.err.find("was interrupted"), std::string::npos) << second.err;
+
+  db::Store store = db::Store::open_read_only(std::filesystem::path(data) / "hitch.db");
+  EXPECT_EQ(store.integrity_check(), "ok");
+  const db::RunPage page = store.list_runs(db::RunFilter{});
+  ASSERT_EQ(page.total, 2) << second.err;
+  const db::RunInfo* killed = nullptr;
+  const db::RunInfo* clean = nullptr;
+  for (const db::RunInfo& r : page.runs) (r.state == db::RunState::kAborted ? killed : clean) = &r;
+  ASSERT_TRUE(killed != nullptr && clean != nullptr);
+  // The killed run lost at most its last uncommitted batch (200 ms): ~2.5 s engaged were stored.
+  EXPECT_GE(killed->sample_count, 15);
+  ASSERT_TRUE(clean->end.has_value());
+  EXPECT_EQ(clean->end->reason, "service stopped");
+  EXPECT_GE(clean->sample_count, 10);
+  EXPECT_NE(clean->end->summary_json.find("\"errors_m\""), std::string::npos);
 }
 
 TEST_F(ServeCommand, SocketCanWithoutKernelSupportFailsClearly) {

@@ -97,13 +97,14 @@ void Runtime::stop() {
 }
 
 void Runtime::publish(const SampleResult& result, const SampleTelemetry& telemetry) {
-  if (!queues_->telemetry.try_enqueue(telemetry)) {
-    telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
-  }
+  // Events first: a consumer that sees sample k then also finds the events of sample k.
   for (int i = 0; i < result.event_count; ++i) {
     if (!queues_->events.try_enqueue(result.events[static_cast<std::size_t>(i)])) {
       events_dropped_.fetch_add(1, std::memory_order_relaxed);
     }
+  }
+  if (!queues_->telemetry.try_enqueue(telemetry)) {
+    telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
   }
 }
 

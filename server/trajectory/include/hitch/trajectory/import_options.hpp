@@ -1,0 +1,71 @@
+#pragma once
+/// \file
+/// Limits applied to every uploaded trajectory (docs/trajectories.md, "Limits and why").
+
+#include <cstddef>
+#include <string>
+
+#include "hitch/control/types.hpp"
+#include "hitch/vio/geodesy.hpp"
+
+namespace hitch::trajectory {
+
+/// tan(35 deg) / 1.4 m = 0.50015 1/m (radius 2.0 m): the tightest curvature the tractor can
+/// steer (SPEC 4: |delta_t| <= 35 deg; L_t = 1.4 m). Equal to
+/// ImportOptions::for_vehicle({}, {}).max_curvature_per_m.
+inline constexpr double kTractorMaxCurvaturePerM = 0.5001482415783641;
+
+/// Segments must join within this distance, m (the tolerance of control::Path::from_segments).
+inline constexpr double kSegmentJoinTolerance_m = 1e-6;
+
+/// Largest accepted JSON nesting depth (objects and arrays). GeoJSON needs 6.
+inline constexpr std::size_t kMaxJsonDepth = 32;
+
+/// Most problems one import reports; the rest are only counted (ImportResult::omitted_problems).
+inline constexpr std::size_t kMaxProblems = 20;
+
+/// Most points of Trajectory::preview_m.
+inline constexpr std::size_t kMaxPreviewPoints = 2000;
+
+/// Longest accepted trajectory name, bytes of UTF-8.
+inline constexpr std::size_t kMaxNameBytes = 200;
+
+/// Limits of an import. Positions are field metres east/north of field_origin.
+struct ImportOptions {
+  /// WGS84 origin of the field frame: WGS84 uploads are converted about it (vio::FieldFrame).
+  vio::GeodeticPoint field_origin = vio::kDefaultFieldOrigin;
+  /// Least distance between consecutive points, and least length of a segment, m. The Menger
+  /// curvature of points closer than this is dominated by their noise.
+  double min_spacing_m = 0.05;
+  /// Most points of a point trajectory (JSON points, CSV, GeoJSON).
+  std::size_t max_points = 100000;
+  /// Most segments of a segment trajectory.
+  std::size_t max_segments = 10000;
+  /// Largest |curvature| accepted anywhere on the path, 1/m (default: the tractor's limit).
+  double max_curvature_per_m = kTractorMaxCurvaturePerM;
+  /// Why max_curvature_per_m is what it is; quoted in curvature_too_high messages.
+  std::string curvature_limit_reason = "the tractor steers at most 35 deg at 1.4 m wheelbase";
+  /// Largest angle between the end tangent of one segment and the start tangent of the next,
+  /// deg: a corner between segments has unbounded curvature (problem "kink").
+  double max_joint_angle_deg = 1.0;
+  /// Every point of the path (arcs included) must lie within this distance of the field
+  /// origin, m (problem "out_of_field").
+  double max_extent_m = 5000.0;
+  /// Largest |number| accepted as a field coordinate or radius, m, checked before any geometry
+  /// so that no product of coordinates overflows (problem "bad_value"). >= max_extent_m.
+  double max_coordinate_abs_m = 1.0e6;
+
+  /// The options for a vehicle: max_curvature_per_m = tan(steering.tractor_max_rad) /
+  /// geometry.tractor_wheelbase_m and the matching curvature_limit_reason.
+  /// Throws std::invalid_argument unless 0 < tractor_max_rad < pi/2 and the wheelbase is > 0.
+  static ImportOptions for_vehicle(const control::VehicleGeometry& geometry,
+                                   const control::SteeringLimits& steering);
+
+  /// Throws std::invalid_argument naming the field unless: the origin is accepted by
+  /// vio::FieldFrame; min_spacing_m, max_curvature_per_m, max_extent_m and max_coordinate_abs_m
+  /// are finite and > 0; max_coordinate_abs_m >= max_extent_m; 0 < max_joint_angle_deg < 180;
+  /// 2 <= max_points <= 10^7; 1 <= max_segments <= 10^6.
+  void validate() const;
+};
+
+}  // namespace hitch::trajectory

@@ -1,0 +1,6 @@
+# Trajectory import: every format, the canonical form, and the bad-input battery.
+hitch_add_test(test_trajectory_import test_formats.cpp test_canonical.cpp)
+target_link_libraries(test_trajectory_import PRIVATE hitch::trajectory)
+
+hitch_add_test(test_trajectory_rejections test_rejections.cpp test_limits.cpp)
+target_link_libraries(test_trajectory_rejections PRIVATE hitch::trajectory)
