@@ -2,8 +2,9 @@
 # nothing of hitch's domain: the application supplies the routes as a Handler and the live
 # stream through a StreamHub. No Beast or Asio type appears in the public headers.
 #
-# Only http_server.cpp, http_session.cpp and ws_session.cpp include Beast (15-25 s each to
-# compile); everything else (values, policies, static files, the hub's queues) is plain C++.
+# Only http_session.cpp and ws_session.cpp include Beast (about 20 s each to compile), and
+# http_server.cpp Asio (about 8 s); everything else (values, policies, static files, the hub's
+# queues) is plain C++ of a second or two.
 add_library(hitch_http STATIC
   src/http_server.cpp
   src/http_session.cpp

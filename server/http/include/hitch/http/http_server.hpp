@@ -29,7 +29,9 @@ struct RejectionStats {
 struct ServerStats {
   std::uint64_t connections_accepted = 0;
   std::uint64_t connections_open = 0;  ///< WebSocket clients included.
-  std::uint64_t requests = 0;          ///< Complete requests read, upgrades included.
+  /// Complete requests routed (static files, handler, upgrades); refusals count only in
+  /// `rejected` and in their status class.
+  std::uint64_t requests = 0;
   std::uint64_t websocket_upgrades = 0;
   std::uint64_t responses_2xx = 0;
   std::uint64_t responses_3xx = 0;
@@ -60,8 +62,9 @@ class HttpServer {
   /// The port actually bound (useful with port 0); 0 before start().
   [[nodiscard]] unsigned short bound_port() const noexcept;
   /// Closes the listening socket and every connection (WebSocket clients too, without a close
-  /// handshake), then joins the I/O threads. Waits at most about 2 s for handlers in progress.
-  /// Idempotent; thread-safe, but not from inside a handler.
+  /// handshake), waits up to 2 s for them to end, stops the I/O threads and joins them (which
+  /// waits for a handler still running). Idempotent; thread-safe, but not from inside a handler
+  /// or a hub callback (it would join its own thread).
   void stop();
   [[nodiscard]] ServerStats stats() const noexcept;
 
