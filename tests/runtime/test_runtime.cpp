@@ -267,10 +267,14 @@ TEST(Runtime, LossyDuplicatingReorderingLinkKeepsTrackingAndCountsTheRejections)
   // 15 s of driving through the faulty link, re-engaging (as an operator would) after a genuine
   // 300 ms gap (three lost fixes in a row, which random 10 % loss produces now and then).
   std::uint64_t samples = 0, engaged = 0, re_engaged = 0;
+  bool seen_engaged = false;
   SampleTelemetry t, last;
   const auto end = std::chrono::steady_clock::now() + 15s;
   while (std::chrono::steady_clock::now() < end) {
     while (bench.runtime->pop_telemetry(t)) {
+      // Count from the first engaged sample on: the queue also holds the warm-up samples.
+      if (t.state == SupervisorState::kEngaged) seen_engaged = true;
+      if (!seen_engaged) continue;
       ++samples;
       if (t.state == SupervisorState::kEngaged) ++engaged;
       if (t.state == SupervisorState::kSafeState) {
@@ -294,7 +298,7 @@ TEST(Runtime, LossyDuplicatingReorderingLinkKeepsTrackingAndCountsTheRejections)
       static_cast<unsigned long long>(f.receive.reordered),
       static_cast<unsigned long long>(last.link.e2e_repeated),
       static_cast<unsigned long long>(last.link.e2e_stale));
-  EXPECT_GE(samples, 140u);
+  EXPECT_GE(samples, 120u);
   EXPECT_GE(engaged, samples * 9 / 10);
   EXPECT_GT(f.receive.duplicated, 0u);
   EXPECT_GT(f.receive.reordered, 0u);
