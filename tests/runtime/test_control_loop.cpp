@@ -147,9 +147,7 @@ TEST(ControlLoop, RandomTenPercentFrameLossKeepsTracking) {
     if (rig.telemetry.state == SupervisorState::kSafeState) {
       // Only a genuine gap of the configured age may trip: three frames of a stream in a row.
       ++trips;
-      const std::uint32_t age_faults = fault::kTractorGnssStale | fault::kTrailerGnssStale |
-                                       fault::kTractorSteerStale | fault::kTrailerFeedbackStale;
-      EXPECT_EQ(rig.telemetry.trip_faults & ~age_faults, 0u) << rig.telemetry.trip_faults;
+      EXPECT_EQ(rig.telemetry.trip_faults & ~fault::kAgeFaults, 0u) << rig.telemetry.trip_faults;
       rig.context.request = Request::kEngage;  // the operator re-engages
     }
   }

@@ -278,9 +278,7 @@ TEST(Runtime, LossyDuplicatingReorderingLinkKeepsTrackingAndCountsTheRejections)
       ++samples;
       if (t.state == SupervisorState::kEngaged) ++engaged;
       if (t.state == SupervisorState::kSafeState) {
-        const std::uint32_t age_faults = fault::kTractorGnssStale | fault::kTrailerGnssStale |
-                                         fault::kTractorSteerStale | fault::kTrailerFeedbackStale;
-        EXPECT_EQ(t.trip_faults & ~age_faults, 0u) << "only genuine gaps may trip";
+        EXPECT_EQ(t.trip_faults & ~fault::kAgeFaults, 0u) << "only genuine gaps may trip";
         if (bench.runtime->engage().accepted) ++re_engaged;
       }
       last = t;

@@ -42,6 +42,9 @@ inline constexpr std::uint32_t kEstimatorFailure = 1u << 10;     ///< Estimator 
 inline constexpr std::uint32_t kWatchdog = 1u << 11;             ///< The loop stalled.
 inline constexpr std::uint32_t kSendFailure = 1u << 12;          ///< Command frames not sent.
 inline constexpr int kCount = 13;
+/// The faults of a measurement that arrived too long ago (the age limits).
+inline constexpr std::uint32_t kAgeFaults =
+    kTractorGnssStale | kTrailerGnssStale | kTractorSteerStale | kTrailerFeedbackStale;
 /// Stable snake_case name of one bit ("tractor_gnss_stale"), "" for an unknown bit.
 [[nodiscard]] std::string_view name(std::uint32_t bit) noexcept;
 }  // namespace fault
