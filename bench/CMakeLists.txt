@@ -28,3 +28,22 @@ endif()
 # (docs/store.md, "Measured").
 add_executable(hitch_store_bench hitch_store_bench.cpp)
 target_link_libraries(hitch_store_bench PRIVATE hitch::db hitch::warnings)
+
+# hitch_stream_bench: the control loop's lateness with and without live stream clients, the whole
+# service in process (docs/benchmarks.md, "Live stream load"). Its WebSocket clients use Beast
+# directly, with the same Beast configuration as hitch_http (one definition of its inline
+# functions).
+add_executable(hitch_stream_bench hitch_stream_bench.cpp)
+target_link_libraries(hitch_stream_bench PRIVATE hitch_app_lib Boost::headers spdlog::spdlog
+                                                 hitch::warnings)
+target_compile_definitions(hitch_stream_bench PRIVATE BOOST_ASIO_NO_DEPRECATED
+                                                      BOOST_BEAST_USE_STD_STRING_VIEW)
+
+# hitch_api_bench: the API's history queries on a one-hour run, end to end over HTTP
+# (docs/benchmarks.md, "API history queries"). Uses the tests' Beast client, so it exists only
+# with the tests.
+if(HITCH_BUILD_TESTS)
+  add_executable(hitch_api_bench hitch_api_bench.cpp)
+  target_link_libraries(hitch_api_bench PRIVATE hitch_app_lib hitch_http_test_client
+                                                hitch::warnings)
+endif()

@@ -2,13 +2,17 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest executable per file. Output mentioning MPI_ABORT fails the test: Ipopt's MUMPS
-# prints it and exits with status 0 when it is used concurrently (see NOTES.md).
+# prints it and exits with status 0 when it is used concurrently (see NOTES.md). A skipped test
+# fails too: GoogleTest reports the tests of a suite whose SetUpTestSuite() failed as SKIPPED,
+# which ctest would otherwise count as neither passed nor failed (and nothing here may skip).
 function(hitch_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main hitch::warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES FAIL_REGULAR_EXPRESSION "MPI_ABORT" TIMEOUT 900)
+                       PROPERTIES FAIL_REGULAR_EXPRESSION "MPI_ABORT|\\[  SKIPPED \\]"
+                                  SKIP_REGULAR_EXPRESSION "hitch: no test is ever skipped"
+                                  TIMEOUT 900)
 endfunction()
 
 add_subdirectory(control)

@@ -6,21 +6,19 @@
 
 #include "summary_json.hpp"
 #include "telemetry_log.hpp"
+#include "wall_clock.hpp"
 
 namespace hitch::app {
-
-namespace {
-std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
 
 RunRecorder::RunRecorder(db::StoreWriter& writer, RunContext context)
     : writer_(writer),
       context_(std::move(context)),
-      monotonic_to_unix_ns_(unix_now_ns() - runtime::monotonic_now_ns()) {}
+      monotonic_to_unix_ns_(monotonic_to_unix_offset_ns()) {}
+
+void RunRecorder::set_trajectory_id(std::string id) {
+  std::lock_guard<std::mutex> lock(trajectory_mutex_);
+  context_.trajectory_id = std::move(id);
+}
 
 std::int64_t RunRecorder::wall_unix_ns(std::int64_t monotonic_ns) const noexcept {
   return monotonic_ns + monotonic_to_unix_ns_;
@@ -110,7 +108,10 @@ db::EventRow RunRecorder::to_row(const runtime::RuntimeEvent& e, std::int64_t ru
 void RunRecorder::begin(runtime::Mode mode, std::int64_t time_ns) {
   db::RunStart s;
   s.controller = std::string(runtime::to_string(mode));
-  s.trajectory_id = context_.trajectory_id;
+  {
+    std::lock_guard<std::mutex> lock(trajectory_mutex_);
+    s.trajectory_id = context_.trajectory_id;
+  }
   s.scenario_or_transport = context_.scenario_or_transport;
   s.started_unix_ms = wall_unix_ns(time_ns) / 1'000'000;
   s.config_json = context_.config_json;
@@ -170,7 +171,17 @@ void RunRecorder::on_sample(const runtime::SampleTelemetry& t) {
   const std::int64_t id = run_id_.load();
   if (id == 0) return;
   const double t_s = static_cast<double>(t.started_ns - run_start_ns_) * 1e-9;
-  (void)writer_.submit(to_row(t, id, run_samples_++, t_s, wall_unix_ns(t.started_ns)));
+  db::SampleRow row = to_row(t, id, run_samples_++, t_s, wall_unix_ns(t.started_ns));
+  if (context_.truth) {
+    if (const std::optional<TruePoses> truth = context_.truth()) {
+      row.has_truth = true;
+      row.true_x_t_m = truth->x_t_m;
+      row.true_y_t_m = truth->y_t_m;
+      row.true_x_i_m = truth->x_i_m;
+      row.true_y_i_m = truth->y_i_m;
+    }
+  }
+  (void)writer_.submit(row);
   control::MetricsSample m;
   m.tractor_error_m = t.tractor_error_m;
   m.trailer_error_m = t.trailer_error_m;

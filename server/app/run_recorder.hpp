@@ -18,11 +18,13 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "hitch/control/metrics/metrics.hpp"
 #include "hitch/db/store_writer.hpp"
 #include "telemetry_hub.hpp"
+#include "truth_source.hpp"
 
 namespace hitch::app {
 
@@ -32,6 +34,8 @@ struct RunContext {
   std::string scenario_or_transport;       ///< "inproc wet-grass seed 1", "udp://...", ...
   std::string config_json = "{}";          ///< The effective configuration.
   control::SteeringLimits limits;          ///< For the summary's bound-violation count.
+  /// The simulated plant's true poses, stored with each sample when known (empty: never).
+  TruthSource truth;
 };
 
 class RunRecorder final : public TelemetryObserver {
@@ -43,6 +47,9 @@ class RunRecorder final : public TelemetryObserver {
 
   /// The run being recorded, 0 for none. Thread-safe.
   [[nodiscard]] std::int64_t current_run() const noexcept { return run_id_.load(); }
+  /// The trajectory the next runs follow (after an activation). Thread-safe.
+  void set_trajectory_id(std::string id);
+
   /// The store cannot write (e.g. the disk is full); samples are being dropped. Thread-safe.
   [[nodiscard]] bool degraded() const noexcept { return degraded_.load(); }
 
@@ -61,6 +68,7 @@ class RunRecorder final : public TelemetryObserver {
 
   db::StoreWriter& writer_;
   RunContext context_;
+  mutable std::mutex trajectory_mutex_;    ///< Guards context_.trajectory_id.
   std::int64_t monotonic_to_unix_ns_ = 0;  ///< Added to CLOCK_MONOTONIC to get Unix time.
   std::atomic<std::int64_t> run_id_{0};
   std::atomic<bool> degraded_{false};

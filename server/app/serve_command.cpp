@@ -19,14 +19,8 @@
 
 #include "cli.hpp"
 #include "hitch/runtime/runtime.hpp"
-#include "hitch/vehicle/vehicle_loop.hpp"
-#include "hitch/vehicle/virtual_vehicle.hpp"
-#include "hitch/vio/socketpair_transport.hpp"
-#include "hitch/vio/transport_uri.hpp"
-#include "run_recorder.hpp"
-#include "telemetry_hub.hpp"
+#include "service.hpp"
 #include "telemetry_log.hpp"
-#include "thread_pair_runner.hpp"
 
 namespace hitch::app {
 
@@ -50,44 +44,6 @@ void handle_operator_request(runtime::Runtime& rt) {
   } else {
     spdlog::warn("{} (SIGUSR{}) refused: {} (faults: {})", engage ? "engage" : "disengage",
                  engage ? 1 : 2, runtime::to_string(r.refusal), fault_names(r.faults));
-  }
-}
-
-/// The embedded virtual vehicle on its own thread (transport `inproc`).
-class EmbeddedVehicle {
- public:
-  EmbeddedVehicle(const ServeConfig& config, std::unique_ptr<vio::CanTransport> transport)
-      : transport_(std::move(transport)) {
-    vehicle::VirtualVehicleOptions o;
-    o.scenario = control::scenario_by_name(config.scenario);
-    o.scenario.speed_mps = config.runtime.speed_mps;
-    o.seed = config.seed;
-    o.path = config.runtime.path;
-    o.field_origin = config.runtime.field_origin;
-    o.addresses = config.runtime.addresses;
-    vehicle_ = std::make_unique<vehicle::VirtualVehicle>(o);
-    thread_ =
-        std::thread([this] { (void)vehicle::run_virtual_vehicle(*vehicle_, *transport_, stop_); });
-  }
-  ~EmbeddedVehicle() {
-    stop_.store(true);
-    if (thread_.joinable()) thread_.join();
-  }
-  EmbeddedVehicle(const EmbeddedVehicle&) = delete;
-  EmbeddedVehicle& operator=(const EmbeddedVehicle&) = delete;
-
- private:
-  std::unique_ptr<vio::CanTransport> transport_;
-  std::unique_ptr<vehicle::VirtualVehicle> vehicle_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
-void prepare_data_dir(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    throw std::system_error(ec, "--data: cannot create the data folder '" + dir + "'");
   }
 }
 
@@ -122,8 +78,6 @@ int run_serve(const ServeArgs& args) {
   spdlog::set_level(spdlog::level::from_str(config.log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
   spdlog::info("hitch {} serve: {}", HITCH_VERSION, describe(config));
-  prepare_data_dir(config.data_dir);
-  spdlog::info("HTTP API on {}: not served yet (issue #5)", config.http_listen);
 
   // Block the stop signals in every thread; this one waits for them below.
   g_signal.store(0);
@@ -139,50 +93,23 @@ int run_serve(const ServeArgs& args) {
   sigaction(SIGUSR1, &op, nullptr);
   sigaction(SIGUSR2, &op, nullptr);
 
-  const vio::TransportUri uri = vio::parse_transport_uri(config.transport);
-  std::unique_ptr<vio::CanTransport> bus;
-  std::unique_ptr<EmbeddedVehicle> embedded;
-  if (uri.kind == vio::TransportKind::kInProcess) {
-    auto [controller_end, vehicle_end] = vio::make_socketpair_transports();
-    bus = std::move(controller_end);
-    embedded = std::make_unique<EmbeddedVehicle>(config, std::move(vehicle_end));
-    spdlog::info("embedded virtual vehicle: scenario {}, seed {}, over a socketpair",
-                 config.scenario, config.seed);
-  } else {
-    try {
-      bus = vio::open_transport(uri);
-    } catch (const std::system_error& e) {
-      spdlog::error("cannot open the vehicle transport: {}", e.what());
-      std::cerr << "hitch: error: " << e.what() << "\n";
-      return kExitFailure;
-    }
+  std::unique_ptr<Service> service;
+  try {
+    service = std::make_unique<Service>(config, ServiceOptions{args.telemetry_csv});
+    service->start();
+  } catch (const std::exception& e) {
+    spdlog::error("cannot start: {}", e.what());
+    std::cerr << "hitch: error: " << e.what() << "\n";
+    return kExitFailure;
   }
-  std::unique_ptr<ThreadPairRunner> runner;
-  if (config.agent_threads == 2) runner = std::make_unique<ThreadPairRunner>();
-  TelemetryLog log(args.telemetry_csv);
-
-  // The run store: every engaged stretch is a run, with its samples, events and summary.
-  const std::filesystem::path db_file = std::filesystem::path(config.data_dir) / "hitch.db";
-  db::StoreWriter store(db_file, db::StoreOptions{});
-  spdlog::info("run store {}", db_file.string());
-  for (const std::int64_t id : store.runs_aborted_at_open()) {
-    spdlog::warn("run {} was interrupted (the service did not stop cleanly): marked aborted", id);
-  }
-  RunContext run_context;
-  run_context.scenario_or_transport =
-      uri.kind == vio::TransportKind::kInProcess
-          ? "inproc " + config.scenario + " seed " + std::to_string(config.seed)
-          : config.transport;
-  run_context.config_json = serve_config_json(config);
-  run_context.limits = config.runtime.controller.limits;
-  RunRecorder recorder(store, run_context);
-
-  runtime::Runtime rt(config.runtime, *bus, runner.get());
-  TelemetryHub hub(rt);
-  hub.add_observer(&log);
-  hub.add_observer(&recorder);
-  rt.start();
-  hub.start();
+  runtime::Runtime& rt = service->runtime();
+  spdlog::info("run store {}", (std::filesystem::path(config.data_dir) / "hitch.db").string());
+  spdlog::info("API token {} {}", service->token_generated() ? "generated in" : "from",
+               service->token_origin());
+  spdlog::info("HTTP API listening on http://{}:{}/api/v1 ({})",
+               config.http_listen.substr(0, config.http_listen.rfind(':')), service->http_port(),
+               config.http.static_dir.empty() ? "no dashboard folder: http.static_dir is empty"
+                                              : "dashboard at / from " + config.http.static_dir);
   spdlog::info("control runtime on {} at {} Hz, scheduling {}", rt.transport_name(),
                1.0 / config.runtime.loop.period_s, rt.scheduling());
   if (rt.scheduling().rfind("normal:", 0) == 0) {
@@ -200,14 +127,8 @@ int run_serve(const ServeArgs& args) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (g_signal.load() != 0) spdlog::info("signal {}: stopping", g_signal.load());
-  rt.stop();
-  hub.stop();  // drains the last records (the stop event ends the run)
-  embedded.reset();
-  store.close();
-  const db::WriterStats ws = store.stats();
-  spdlog::info("run store: {} samples and {} events written, {} dropped, {} batches",
-               ws.samples_written, ws.events_written, ws.dropped(), ws.batches);
-  log.finish(rt.counters());
+  service->stop();
+  service->log_final();
   return kExitOk;
 }
 

@@ -72,6 +72,21 @@ std::string show(const Node& n) {
   return "?";
 }
 
+/// The type of a value without the value itself, for keys whose value must not appear in a
+/// message (the tokens): `an integer`, `a string`.
+std::string kind_of(const Node& n) {
+  switch (n.kind) {
+    case Node::Kind::kBool: return "a boolean";
+    case Node::Kind::kInt: return "an integer";
+    case Node::Kind::kFloat: return "a number";
+    case Node::Kind::kString: return "a string";
+    case Node::Kind::kArray: return "an array";
+    case Node::Kind::kTable: return "a table";
+    case Node::Kind::kOther: return n.text;
+  }
+  return "?";
+}
+
 Node from_toml(const toml::node& in) {
   Node n;
   n.line = in.source().begin.line;
@@ -205,7 +220,15 @@ Node parse_json(const std::string& text, const std::string& file) {
   try {
     return from_json(nlohmann::ordered_json::parse(text, callback));
   } catch (const nlohmann::json::parse_error& e) {
-    throw std::invalid_argument("config: " + file + ": " + e.what());
+    // nlohmann quotes the text it last read ("; last read: '\"abc...'"), which may be a token
+    // (say one pasted with a tab); the line and column are enough.
+    std::string what = e.what();
+    const std::size_t from = what.find("; last read: '");
+    if (from != std::string::npos) {
+      const std::size_t to = what.find("'; expected ", from + 14);
+      what.erase(from, to == std::string::npos ? std::string::npos : to + 1 - from);
+    }
+    throw std::invalid_argument("config: " + file + ": " + what);
   }
 }
 
@@ -248,6 +271,27 @@ using NameFn = string_view (*)(E) noexcept;
 
 /// A string key whose value is checked by a function that throws std::invalid_argument.
 using TextCheck = void (*)(const std::string&);
+
+/// What serve_config_json() writes for a token that is set.
+constexpr string_view kRedacted = "***";
+
+/// Empty when `token` is acceptable (empty = not set), else what is wrong with it, without the
+/// value: "must be 16 to 256 printable characters without spaces (got 5 characters)".
+std::string token_problem(const std::string& token) {
+  if (token.empty()) return {};
+  if (token == kRedacted) {
+    return "is \"***\", the placeholder of a configuration dump: enter the token again (or "
+           "remove the key)";
+  }
+  const bool printable = std::all_of(token.begin(), token.end(), [](unsigned char ch) {
+    return ch > 0x20 && ch < 0x7F;  // printable ASCII, no space
+  });
+  if (!printable || token.size() < 16 || token.size() > 256) {
+    return "must be 16 to 256 printable characters without spaces (got " +
+           std::to_string(token.size()) + " characters)";
+  }
+  return {};
+}
 
 // ---- Names of enums without parse functions in their own components ----------------------------
 
@@ -360,6 +404,41 @@ class Loader {
     }
     out = n->text;
   }
+  /// An array of strings, each checked; an element's error names it ("http.allowed_hosts[1]").
+  void texts(string_view key, std::vector<std::string>& out, TextCheck check) {
+    const Node* n = take(key);
+    if (n == nullptr) return;
+    const std::string name = dotted(key);
+    if (n->kind != Node::Kind::kArray) {
+      fail(*n, name, "must be an array of strings (got " + show(*n) + ")");
+    }
+    std::vector<std::string> values;
+    for (std::size_t i = 0; i < n->items.size(); ++i) {
+      const Node& item = n->items[i];
+      const std::string element = name + "[" + std::to_string(i) + "]";
+      if (item.kind != Node::Kind::kString) {
+        fail(item, element, "must be a string (got " + show(item) + ")");
+      }
+      try {
+        check(item.text);
+      } catch (const std::invalid_argument& e) {
+        fail(item, element + ":", e.what());
+      }
+      values.push_back(item.text);
+    }
+    out = std::move(values);
+  }
+  /// A credential: like text(), but no message shows the value (only its type or length).
+  void secret(string_view key, std::string& out) {
+    const Node* n = take(key);
+    if (n == nullptr) return;
+    if (n->kind != Node::Kind::kString) {
+      fail(*n, dotted(key), "must be a string (got " + kind_of(*n) + ")");
+    }
+    const std::string problem = token_problem(n->text);
+    if (!problem.empty()) fail(*n, dotted(key), problem);
+    out = n->text;
+  }
   template <class E>
   void choice(string_view key, E& out, ParseFn<std::type_identity_t<E>> parse,
               NameFn<std::type_identity_t<E>> name, std::initializer_list<E> all) {
@@ -459,6 +538,10 @@ class Dumper {
   }
   void flag(string_view key, bool v, const bool* = nullptr) { set(key, v); }
   void text(string_view key, const std::string& v, TextCheck) { set(key, v); }
+  void texts(string_view key, const std::vector<std::string>& v, TextCheck) { set(key, v); }
+  void secret(string_view key, const std::string& v) {
+    set(key, v.empty() ? std::string() : std::string(kRedacted));  // never the credential
+  }
   template <class E>
   void choice(string_view key, E v, ParseFn<std::type_identity_t<E>>,
               NameFn<std::type_identity_t<E>> name, std::initializer_list<E>) {
@@ -483,6 +566,69 @@ void check_http_listen(const std::string& address) {
 }
 
 void check_scenario(const std::string& name) { (void)control::scenario_by_name(name); }
+
+/// A folder or file name given to the HTTP server; empty means "the default" or "none".
+void check_path(const std::string& path) {
+  if (path.find('\0') != std::string::npos) {
+    throw std::invalid_argument("must not contain a NUL character");
+  }
+}
+
+/// An Origin header value: lower-case http:// or https://, a host (or [IPv6]), an optional port
+/// 1..65535, nothing else (a browser sends no path, not even "/").
+void check_origin(const std::string& origin) {
+  const std::string quoted = "origin '" + origin + "'";
+  const std::size_t sep = origin.find("://");
+  const std::string scheme = sep == std::string::npos ? "" : origin.substr(0, sep);
+  if (scheme != "http" && scheme != "https") {
+    throw std::invalid_argument(quoted + " must start with http:// or https:// (the form is " +
+                                "scheme://host[:port])");
+  }
+  const std::string rest = origin.substr(sep + 3);
+  if (rest.find_first_of("/?#") != std::string::npos) {
+    throw std::invalid_argument(quoted + " must not have a path (the form is scheme://host[:port]" +
+                                ", without a trailing '/')");
+  }
+  const bool bad_char = std::any_of(rest.begin(), rest.end(), [](unsigned char ch) {
+    return ch <= 0x20 || ch >= 0x7F || ch == '@' || std::isupper(ch) != 0;
+  });
+  if (bad_char) {
+    throw std::invalid_argument(quoted + " must be lower case, without spaces or '@' (a " +
+                                "browser sends scheme://host[:port] in lower case)");
+  }
+  std::size_t host_end = 0;
+  if (!rest.empty() && rest.front() == '[') {
+    host_end = rest.find(']');
+    host_end = host_end == std::string::npos ? std::string::npos : host_end + 1;
+  } else {
+    host_end = std::min(rest.find(':'), rest.size());
+  }
+  if (host_end == std::string::npos || host_end == 0 || rest.substr(0, host_end) == "[]") {
+    throw std::invalid_argument(quoted + " has no host (the form is scheme://host[:port])");
+  }
+  if (host_end == rest.size()) return;
+  const std::string port = rest.substr(host_end + 1);
+  unsigned value = 0;
+  const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (rest[host_end] != ':' || port.empty() || ec != std::errc{} ||
+      end != port.data() + port.size() || value < 1 || value > 65535) {
+    throw std::invalid_argument(quoted + " has a bad port (the form is scheme://host[:port], " +
+                                "port 1..65535)");
+  }
+}
+
+/// A Host header value to accept: "*", a name or address, optionally with ":port".
+void check_host(const std::string& host) {
+  if (host.empty()) throw std::invalid_argument("must not be empty");
+  const bool bad = std::any_of(host.begin(), host.end(), [](unsigned char ch) {
+    return ch <= 0x20 || ch >= 0x7F || ch == '/';
+  });
+  if (bad) {
+    throw std::invalid_argument("host '" + host +
+                                "' must not contain spaces or '/' (a Host header is "
+                                "host[:port])");
+  }
+}
 
 void check_data_dir(const std::string& dir) {
   if (dir.empty()) throw std::invalid_argument("must not be empty");
@@ -511,6 +657,10 @@ constexpr IntRange kAddress{0, 253};  // 254 is J1939's null address, 255 the gl
 constexpr IntRange kAtLeastOne{1};
 constexpr IntRange kQueueCapacity{16, 1 << 20};
 constexpr Range kUpToTenSeconds{0.0, 10.0, true, false};
+constexpr IntRange kHttpThreads{1, 16};
+constexpr IntRange kMaxBodyBytes{1024, std::int64_t{256} << 20};
+constexpr IntRange kMaxConnections{1, 1024};
+constexpr IntRange kStreamQueueCapacity{1, 4096};
 
 /// Every key of the file, in the order of docs/configuration.md. C is ServeConfig (Loader) or
 /// const ServeConfig (Dumper).
@@ -638,7 +788,24 @@ void visit_schema(V& v, C& c) {
     v.text("scenario", c.scenario, &check_scenario);
     v.integer("seed", c.seed, IntRange{0});
   });
-  v.section("http", [&] { v.text("listen", c.http_listen, &check_http_listen); });
+  v.section("http", [&] {
+    auto& h = c.http;
+    v.text("listen", c.http_listen, &check_http_listen);
+    v.secret("token", h.token);
+    v.text("token_file", h.token_file, &check_path);
+    v.secret("read_token", h.read_token);
+    v.flag("open_reads", h.open_reads);
+    v.text("static_dir", h.static_dir, &check_path);
+    v.texts("allowed_origins", h.allowed_origins, &check_origin);
+    v.texts("allowed_hosts", h.allowed_hosts, &check_host);
+    v.integer("threads", h.threads, kHttpThreads);
+    v.integer("max_body_bytes", h.max_body_bytes, kMaxBodyBytes);
+    v.integer("max_connections", h.max_connections, kMaxConnections);
+  });
+  v.section("stream", [&] {
+    v.number("rate_hz", c.http.stream_rate_hz, kPositive);  // <= 1 / loop.period_s: validate
+    v.integer("queue_capacity", c.http.stream_queue_capacity, kStreamQueueCapacity);
+  });
   v.section("data", [&] { v.text("dir", c.data_dir, &check_data_dir); });
   v.section("log", [&] { v.text("level", c.log_level, &check_log_level); });
 }
@@ -657,6 +824,61 @@ void check_as(string_view what, TextCheck check, const std::string& value) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(what) + ": " + e.what());
   }
+}
+
+/// The checks of HttpConfig (the file checks the same key by key, with the line).
+void validate_http(const ServeConfig& c) {
+  const HttpConfig& h = c.http;
+  for (const auto& [key, token] :
+       {std::pair{"http.token", &h.token}, std::pair{"http.read_token", &h.read_token}}) {
+    const std::string problem = token_problem(*token);
+    if (!problem.empty()) {
+      throw std::invalid_argument("config: " + std::string(key) + " " + problem);
+    }
+  }
+  if (!h.token.empty() && h.read_token == h.token) {
+    throw std::invalid_argument(
+        "config: http.read_token must differ from http.token (the read-only token would allow "
+        "every change)");
+  }
+  check_as("config: http.token_file", &check_path, h.token_file);
+  check_as("config: http.static_dir", &check_path, h.static_dir);
+  for (std::size_t i = 0; i < h.allowed_origins.size(); ++i) {
+    check_as("config: http.allowed_origins[" + std::to_string(i) + "]", &check_origin,
+             h.allowed_origins[i]);
+  }
+  for (std::size_t i = 0; i < h.allowed_hosts.size(); ++i) {
+    check_as("config: http.allowed_hosts[" + std::to_string(i) + "]", &check_host,
+             h.allowed_hosts[i]);
+  }
+  const auto require_in = [](string_view key, std::int64_t v, IntRange range) {
+    if (v < range.lo || v > range.hi) {
+      throw std::invalid_argument("config: " + std::string(key) + " must be " + range.text() +
+                                  " (got " + std::to_string(v) + ")");
+    }
+  };
+  const auto signed_size = [](std::size_t v) {
+    return static_cast<std::int64_t>(std::min<std::size_t>(v, INT64_MAX));
+  };
+  require_in("http.threads", h.threads, kHttpThreads);
+  require_in("http.max_body_bytes", signed_size(h.max_body_bytes), kMaxBodyBytes);
+  require_in("http.max_connections", signed_size(h.max_connections), kMaxConnections);
+  require_in("stream.queue_capacity", signed_size(h.stream_queue_capacity), kStreamQueueCapacity);
+  if (!kPositive.contains(h.stream_rate_hz)) {
+    throw std::invalid_argument("config: stream.rate_hz must be " + kPositive.text() + " (got " +
+                                num(h.stream_rate_hz) + ")");
+  }
+  const double loop_rate_hz = 1.0 / c.runtime.loop.period_s;
+  if (h.stream_rate_hz > loop_rate_hz + 1e-9) {
+    throw std::invalid_argument("config: stream.rate_hz (" + num(h.stream_rate_hz) +
+                                ") must be <= 1 / loop.period_s (" + num(loop_rate_hz) + ")");
+  }
+}
+
+/// Where the operator token comes from, for the start-up log (never the token itself).
+std::string token_source(const ServeConfig& c) {
+  if (!c.http.token.empty()) return "config (http.token)";
+  return api_token_file(c).string();
 }
 
 std::string hex_byte(unsigned v) {
@@ -709,6 +931,7 @@ void validate_serve_config(const ServeConfig& c) {
     throw std::invalid_argument("config: controller.agent_threads must be 1 or 2 (got " +
                                 std::to_string(c.agent_threads) + ")");
   }
+  validate_http(c);
   // The combinations, with the values (runtime.validate() checks them too, without values).
   const auto& r = c.runtime;
   const auto require = [](bool ok, string_view key, double v, string_view rule, double other) {
@@ -852,6 +1075,12 @@ std::string describe(const ServeConfig& c) {
     }
   } catch (const std::invalid_argument&) {
   }
+  const HttpConfig& h = c.http;
+  s += ", token from " + token_source(c);
+  if (!h.read_token.empty()) s += ", read-only token set";
+  if (h.open_reads) s += ", reads open to the network";
+  if (!h.static_dir.empty()) s += ", dashboard from " + h.static_dir;
+  s += ", stream " + num(h.stream_rate_hz) + " Hz";
   s += "; data " + c.data_dir + "; log " + c.log_level + ".";
   return s;
 }
@@ -860,6 +1089,11 @@ std::string serve_config_json(const ServeConfig& config) {
   Dumper dumper;
   visit_schema(dumper, config);
   return dumper.result().dump(2) + "\n";
+}
+
+std::filesystem::path api_token_file(const ServeConfig& config) {
+  return config.http.token_file.empty() ? std::filesystem::path(config.data_dir) / "api-token"
+                                        : std::filesystem::path(config.http.token_file);
 }
 
 }  // namespace hitch::app

@@ -2,7 +2,7 @@
 /// \file
 /// The configuration of `hitch serve`: one file (TOML or JSON, the same schema) that maps onto
 /// runtime::RuntimeOptions plus the service's own settings (transport, embedded simulation, HTTP
-/// address, data folder, log level), and the command-line flags that override it.
+/// API and its live stream, data folder, log level), and the command-line flags that override it.
 ///
 /// Every key is optional and defaults to the value below; unknown keys, wrong types and
 /// out-of-range values are errors naming the dotted key (a typo on a vehicle must not fall back
@@ -12,14 +12,51 @@
 /// All of this runs once at start-up (it allocates and throws), never in the control loop.
 
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hitch/runtime/options.hpp"
 
 namespace hitch::app {
+
+/// The HTTP API's settings besides its address (ServeConfig::http_listen): file sections [http]
+/// and [stream]. docs/configuration.md explains the trust model (loopback, the two tokens,
+/// open_reads, reverse proxies); docs/api.md how the server applies it.
+struct HttpConfig {
+  /// http.token: the operator token (Authorization: Bearer) for every route that changes
+  /// anything. Empty: read from token_file, which is generated at first start. When set, 16 to
+  /// 256 printable ASCII characters without spaces. serve_config_json() prints it as "***".
+  std::string token;
+  /// http.token_file: where the generated token is kept (mode 0600). Empty: <data.dir>/api-token.
+  /// Not used when token is set.
+  std::string token_file;
+  /// http.read_token: optional read-only token (read routes from the network; 403 on changes).
+  /// Same rules as token, and different from it; printed as "***" too.
+  std::string read_token;
+  /// http.open_reads: true: read routes need no token from any address; false: only loopback
+  /// clients read without a token.
+  bool open_reads = false;
+  /// http.static_dir: folder of the dashboard's static files; empty: none served.
+  std::string static_dir;
+  /// http.allowed_origins: origins besides the same origin allowed on POST and WebSocket
+  /// upgrades, e.g. "http://tablet.local:8080": lower-case scheme://host[:port], scheme http or
+  /// https, no path (exactly as a browser sends the Origin header).
+  std::vector<std::string> allowed_origins;
+  /// http.allowed_hosts: Host header values accepted ("*" = any); empty: the bound address,
+  /// localhost, 127.0.0.1, [::1]. Each non-empty, without whitespace or '/'.
+  std::vector<std::string> allowed_hosts;
+  /// http.threads: I/O threads running the routes and the WebSocket writes, 1..16. Two, so that
+  /// a long history query or a request waiting for the loop's answer does not hold up the stream.
+  int threads = 2;
+  std::size_t max_body_bytes = 4u << 20;   ///< http.max_body_bytes: 1 KiB .. 256 MiB.
+  std::size_t max_connections = 64;        ///< http.max_connections: 1 .. 1024.
+  double stream_rate_hz = 10.0;            ///< stream.rate_hz: (0, 1 / loop.period_s].
+  std::size_t stream_queue_capacity = 32;  ///< stream.queue_capacity: 1 .. 4096.
+};
 
 /// Everything `hitch serve` is configured with. A default-constructed ServeConfig equals
 /// default_serve_config().
@@ -45,6 +82,8 @@ struct ServeConfig {
   /// http.listen: IPv4 HOST:PORT of the HTTP API (port 0 = ephemeral). Loopback by default:
   /// binding another address is an explicit choice (the API can engage the steering).
   std::string http_listen = "127.0.0.1:8080";
+  /// The rest of [http], and [stream]: tokens, origins and hosts, limits, the live stream.
+  HttpConfig http;
   std::string data_dir = "./data";  ///< data.dir: folder of the SQLite file; non-empty.
   std::string log_level = "info";   ///< log.level: trace, debug, info, warn, error.
   /// controller.agent_threads: 1 (the two agents of a structure one after the other) or 2 (a
@@ -68,9 +107,11 @@ struct ServeConfig {
 /// repeated key are rejected (TOML rejects them itself).
 [[nodiscard]] ServeConfig load_serve_config(const std::filesystem::path& file);
 
-/// Checks everything that is not checked key by key: the transport URI, HTTP address, scenario,
-/// log level, data folder, agent threads, distinct bus addresses, then runtime.validate() (its
-/// message prefixed with "config: "). Throws std::invalid_argument.
+/// Checks everything that is not checked key by key, and all of HttpConfig again (a ServeConfig
+/// may be built in code): the transport URI, HTTP address, scenario, log level, data folder,
+/// agent threads, the HTTP settings (tokens, origins, hosts, ranges; stream.rate_hz <= 1 /
+/// loop.period_s), distinct bus addresses, then runtime.validate() (its message prefixed with
+/// "config: "). Throws std::invalid_argument; no message contains a token's value.
 void validate_serve_config(const ServeConfig& config);
 
 /// The command-line flags of `hitch serve` that override the file; empty = not given.
@@ -96,12 +137,19 @@ void add_serve_flags(CLI::App& serve, std::string& config_path, ServeOverrides& 
 /// One paragraph for the start-up log, without prefix or newline ("transport inproc (embedded
 /// virtual vehicle, ...); mode centralized, ..."): transport (and simulation), mode and
 /// engagement, controller and estimator, loop period, speed, field origin, HTTP address (with a
-/// warning when it is not loopback), data folder, log level.
+/// warning when it is not loopback), where the token comes from (never its value), whether reads
+/// are open to the network, the dashboard folder, data folder, log level.
 [[nodiscard]] std::string describe(const ServeConfig& config);
 
 /// The configuration in the file's schema as a JSON document (2-space indent, every key, file
 /// order; angles in degrees where the file has degrees). Loading it gives `config` back (to
-/// about 1e-12 relative for the angles). For `hitch serve --print-config` and tests.
+/// about 1e-12 relative for the angles), except that http.token and http.read_token, when set,
+/// are written as "***" (a dump in a log must not leak a credential): loading such a dump is an
+/// error until they are entered again (or removed). For `hitch serve --print-config` and tests.
 [[nodiscard]] std::string serve_config_json(const ServeConfig& config);
+
+/// The operator token's file: http.token_file, or <data.dir>/api-token (used when http.token is
+/// empty; generated at first start).
+[[nodiscard]] std::filesystem::path api_token_file(const ServeConfig& config);
 
 }  // namespace hitch::app

@@ -34,7 +34,7 @@ if(SYSTEMD_ANALYZE_EXE)
 endif()
 
 hitch_add_test(test_serve_command test_serve_command.cpp)
-target_link_libraries(test_serve_command PRIVATE hitch::db)
+target_link_libraries(test_serve_command PRIVATE hitch::db hitch_http_test_client nlohmann_json::nlohmann_json)
 target_compile_definitions(test_serve_command PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
 add_dependencies(test_serve_command hitch)
 
@@ -43,3 +43,23 @@ target_link_libraries(test_telemetry_hub PRIVATE hitch_app_lib)
 
 hitch_add_test(test_run_recorder test_run_recorder.cpp)
 target_link_libraries(test_run_recorder PRIVATE hitch_app_lib)
+
+hitch_add_test(test_service_metrics test_service_metrics.cpp)
+target_link_libraries(test_service_metrics PRIVATE hitch_app_lib)
+
+# End-to-end API tests: the whole service in process on 127.0.0.1, port 0 (docs/api.md).
+hitch_add_test(test_api_routes test_api_routes.cpp)
+target_link_libraries(test_api_routes PRIVATE hitch_app_lib hitch_http_test_client)
+target_compile_definitions(test_api_routes PRIVATE HITCH_EXPECTED_VERSION="${PROJECT_VERSION}")
+
+hitch_add_test(test_api_security test_api_security.cpp)
+target_link_libraries(test_api_security PRIVATE hitch_app_lib hitch_http_test_client)
+
+hitch_add_test(test_api_bad_input test_api_bad_input.cpp)
+target_link_libraries(test_api_bad_input PRIVATE hitch_app_lib hitch_http_test_client)
+
+hitch_add_test(test_api_stream test_api_stream.cpp)
+target_link_libraries(test_api_stream PRIVATE hitch_app_lib hitch_http_test_client)
+
+hitch_add_test(test_api_storage test_api_storage.cpp)
+target_link_libraries(test_api_storage PRIVATE hitch_app_lib hitch_http_test_client hitch::db)

@@ -1,19 +1,22 @@
 /// \file
 /// The configuration of `hitch serve` (serve_config.hpp): the example files in deploy/ are the
 /// defaults, TOML and JSON give the same configuration, every error names the key (and the value
-/// or the file), the command-line overrides and the engage_at_start rule. HITCH_SOURCE_DIR is
-/// defined by tests/app/CMakeLists.txt.
+/// or the file), no error and no dump contains a token, the command-line overrides and the
+/// engage_at_start rule. HITCH_SOURCE_DIR is defined by tests/app/CMakeLists.txt.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli.hpp"
 #include "serve_config.hpp"
@@ -24,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using hitch::app::apply_serve_overrides;
 using hitch::app::default_serve_config;
+using hitch::app::HttpConfig;
 using hitch::app::load_serve_config;
 using hitch::app::serve_config_json;
 using hitch::app::ServeConfig;
@@ -119,6 +123,19 @@ TEST(ServeConfigDefaults, AreValidAndMatchTheStructs) {
   EXPECT_EQ(c.http_listen, "127.0.0.1:8080");
   EXPECT_EQ(c.data_dir, "./data");
   EXPECT_EQ(c.agent_threads, hitch::app::kDefaultAgentThreads);
+  const HttpConfig& h = c.http;
+  EXPECT_TRUE(h.token.empty());
+  EXPECT_TRUE(h.token_file.empty());
+  EXPECT_TRUE(h.read_token.empty());
+  EXPECT_FALSE(h.open_reads);
+  EXPECT_TRUE(h.static_dir.empty());
+  EXPECT_TRUE(h.allowed_origins.empty());
+  EXPECT_TRUE(h.allowed_hosts.empty());
+  EXPECT_EQ(h.threads, 2);
+  EXPECT_EQ(h.max_body_bytes, 4U << 20);
+  EXPECT_EQ(h.max_connections, 64U);
+  EXPECT_EQ(h.stream_rate_hz, 10.0);
+  EXPECT_EQ(h.stream_queue_capacity, 32U);
 }
 
 TEST(ServeConfigExamples, TomlIsExactlyTheDefaults) {
@@ -169,6 +186,18 @@ TEST(ServeConfigExamples, TomlIsExactlyTheDefaults) {
   EXPECT_EQ(c.data_dir, d.data_dir);
   EXPECT_EQ(c.log_level, d.log_level);
   EXPECT_EQ(c.agent_threads, d.agent_threads);
+  EXPECT_EQ(c.http.token, d.http.token);
+  EXPECT_EQ(c.http.token_file, d.http.token_file);
+  EXPECT_EQ(c.http.read_token, d.http.read_token);
+  EXPECT_EQ(c.http.open_reads, d.http.open_reads);
+  EXPECT_EQ(c.http.static_dir, d.http.static_dir);
+  EXPECT_EQ(c.http.allowed_origins, d.http.allowed_origins);
+  EXPECT_EQ(c.http.allowed_hosts, d.http.allowed_hosts);
+  EXPECT_EQ(c.http.threads, d.http.threads);
+  EXPECT_EQ(c.http.max_body_bytes, d.http.max_body_bytes);
+  EXPECT_EQ(c.http.max_connections, d.http.max_connections);
+  EXPECT_EQ(c.http.stream_rate_hz, d.http.stream_rate_hz);
+  EXPECT_EQ(c.http.stream_queue_capacity, d.http.stream_queue_capacity);
   EXPECT_EQ(serve_config_json(c), serve_config_json(d));
 }
 
@@ -420,6 +449,334 @@ TEST_F(ServeConfigTest, TransportAndHttpAddressesAreParsed) {
       << http;
   const std::string dir = toml_error("[data]\ndir = \"\"\n");
   EXPECT_NE(dir.find("data.dir: must not be empty"), std::string::npos) << dir;
+}
+
+// ---- [http] and [stream] ----------------------------------------------------------------------
+
+constexpr const char* kToken = "Op3rator-T0ken-0123456789abcdef";  // 30 characters
+constexpr const char* kReadToken = "Re4d-only-T0ken-fedcba9876543210";
+
+TEST_F(ServeConfigTest, HttpAndStreamKeysParseInTomlAndJson) {
+  const fs::path toml = write("h.toml", std::string(R"(
+[loop]
+period_s = 0.05
+[http]
+listen = "0.0.0.0:9090"
+token = ")") + kToken + R"("
+token_file = "/var/lib/hitch/token"
+read_token = ")" + kReadToken + R"("
+open_reads = true
+static_dir = "/usr/share/hitch/web"
+allowed_origins = ["http://tablet.local:8080", "https://[::1]", "https://fleet.example.com"]
+allowed_hosts = ["tractor-7.local:8080", "*"]
+threads = 4
+max_body_bytes = 1024
+max_connections = 1024
+[stream]
+rate_hz = 20
+queue_capacity = 4096
+)");
+  const fs::path json = write("h.json", std::string(R"({
+  "loop": {"period_s": 0.05},
+  "http": {"listen": "0.0.0.0:9090", "token": ")") +
+                                            kToken + R"(",
+           "token_file": "/var/lib/hitch/token", "read_token": ")" +
+                                            kReadToken + R"(",
+           "open_reads": true, "static_dir": "/usr/share/hitch/web",
+           "allowed_origins": ["http://tablet.local:8080", "https://[::1]",
+                               "https://fleet.example.com"],
+           "allowed_hosts": ["tractor-7.local:8080", "*"],
+           "threads": 4, "max_body_bytes": 1024, "max_connections": 1024},
+  "stream": {"rate_hz": 20.0, "queue_capacity": 4096}
+})");
+  for (const fs::path& file : {toml, json}) {
+    SCOPED_TRACE(file.string());
+    const ServeConfig c = load_serve_config(file);
+    const HttpConfig& h = c.http;
+    EXPECT_EQ(c.http_listen, "0.0.0.0:9090");
+    EXPECT_EQ(h.token, kToken);
+    EXPECT_EQ(h.token_file, "/var/lib/hitch/token");
+    EXPECT_EQ(h.read_token, kReadToken);
+    EXPECT_TRUE(h.open_reads);
+    EXPECT_EQ(h.static_dir, "/usr/share/hitch/web");
+    EXPECT_EQ(h.allowed_origins,
+              (std::vector<std::string>{"http://tablet.local:8080", "https://[::1]",
+                                        "https://fleet.example.com"}));
+    EXPECT_EQ(h.allowed_hosts, (std::vector<std::string>{"tractor-7.local:8080", "*"}));
+    EXPECT_EQ(h.threads, 4);
+    EXPECT_EQ(h.max_body_bytes, 1024U);
+    EXPECT_EQ(h.max_connections, 1024U);
+    EXPECT_EQ(h.stream_rate_hz, 20.0);  // = 1 / 0.05, the bound itself
+    EXPECT_EQ(h.stream_queue_capacity, 4096U);
+  }
+  EXPECT_EQ(serve_config_json(load_serve_config(toml)), serve_config_json(load_serve_config(json)));
+}
+
+TEST_F(ServeConfigTest, HttpDumpListsEveryKeyAndHidesTheTokens) {
+  ServeConfig c = default_serve_config();
+  c.http.token = kToken;
+  c.http.read_token = kReadToken;
+  c.http.allowed_hosts = {"a.local"};
+  const std::string dump = serve_config_json(c);
+  EXPECT_EQ(dump.find(kToken), std::string::npos) << dump;
+  EXPECT_EQ(dump.find(kReadToken), std::string::npos) << dump;
+  const auto j = nlohmann::ordered_json::parse(dump);
+  EXPECT_EQ(j["http"]["token"], "***");
+  EXPECT_EQ(j["http"]["read_token"], "***");
+  EXPECT_EQ(j["http"]["allowed_hosts"], nlohmann::json::array({"a.local"}));
+  // File order: listen first, the other [http] keys after it, [stream] right after [http].
+  std::vector<std::string> http_keys;
+  for (const auto& [k, v] : j["http"].items()) http_keys.push_back(k);
+  EXPECT_EQ(http_keys,
+            (std::vector<std::string>{"listen", "token", "token_file", "read_token", "open_reads",
+                                      "static_dir", "allowed_origins", "allowed_hosts", "threads",
+                                      "max_body_bytes", "max_connections"}));
+  std::vector<std::string> sections;
+  for (const auto& [k, v] : j.items()) sections.push_back(k);
+  const auto http = std::find(sections.begin(), sections.end(), "http");
+  ASSERT_NE(http, sections.end());
+  ASSERT_NE(http + 1, sections.end());
+  EXPECT_EQ(*(http + 1), "stream");
+
+  // Loading the dump back asks for the tokens, without printing anything of them.
+  const std::string back = json_error(dump);
+  EXPECT_NE(back.find("config: http.token is \"***\", the placeholder of a configuration dump"),
+            std::string::npos)
+      << back;
+  // Empty tokens are written as they are, so the defaults round-trip (TheDumpLoadsBackUnchanged).
+  const auto d = nlohmann::json::parse(serve_config_json(default_serve_config()));
+  EXPECT_EQ(d["http"]["token"], "");
+  EXPECT_EQ(d["http"]["read_token"], "");
+}
+
+TEST_F(ServeConfigTest, TokensAreNeverInAMessage) {
+  // Each value is a bad token that contains "s3cr3t"; no message may show any of it.
+  const std::vector<std::pair<std::string, std::size_t>> bad{
+      {"s3cr3t", 6},
+      {"s3cr3t with spaces inside", 25},
+      {"s3cr3t\\ttab-and-more-text", 24},  // the escape \t in the file: a tab in the value
+      {"s3cr3t-" + std::string(250, 'x'), 257},
+      {"s3cr3t-\u00e9-non-ascii-text", 24},  // UTF-8: the e-acute is two bytes
+  };
+  for (const char* key : {"token", "read_token"}) {
+    for (const auto& [value, length] : bad) {
+      SCOPED_TRACE(std::string(key) + " = " + value);
+      const std::string expected = "config: http." + std::string(key) +
+                                   " must be 16 to 256 printable characters without spaces (got " +
+                                   std::to_string(length) + " characters)";
+      const std::string t = toml_error("[http]\n" + std::string(key) + " = \"" + value + "\"\n");
+      EXPECT_EQ(t.rfind(expected + " in ", 0), 0U) << t;
+      EXPECT_NE(t.find("(line 2)"), std::string::npos) << t;
+      EXPECT_EQ(t.find("s3cr3t"), std::string::npos) << t;
+      const std::string j =
+          json_error(R"({"http": {")" + std::string(key) + R"(": ")" + value + R"("}})");
+      EXPECT_EQ(j.rfind(expected + " in ", 0), 0U) << j;
+      EXPECT_EQ(j.find("s3cr3t"), std::string::npos) << j;
+    }
+    // A wrong type shows the type, not the value.
+    const std::string number = toml_error("[http]\n" + std::string(key) + " = 73173173173\n");
+    EXPECT_NE(number.find("http." + std::string(key) + " must be a string (got an integer)"),
+              std::string::npos)
+        << number;
+    EXPECT_EQ(number.find("73173173173"), std::string::npos) << number;
+  }
+  // The same token twice: refused, neither printed.
+  const std::string same = toml_error("[http]\ntoken = \"" + std::string(kToken) +
+                                      "\"\nread_token = \"" + kToken + "\"\n");
+  EXPECT_EQ(same.rfind("config: http.read_token must differ from http.token", 0), 0U) << same;
+  EXPECT_EQ(same.find(kToken), std::string::npos) << same;
+  // A JSON syntax error inside a token (a raw tab): nlohmann's "last read" quote is dropped.
+  const std::string syntax = json_error("{\"http\": {\"token\": \"s3cr3t-abc\tdefghijklmnop\"}}");
+  EXPECT_NE(syntax.find("parse error"), std::string::npos) << syntax;
+  EXPECT_EQ(syntax.find("s3cr3t"), std::string::npos) << syntax;
+  // The same checks on a ServeConfig built in code.
+  ServeConfig c = default_serve_config();
+  c.http.token = "s3cr3t short";
+  const std::string code = invalid_argument_message([&] { hitch::app::validate_serve_config(c); });
+  EXPECT_EQ(code,
+            "config: http.token must be 16 to 256 printable characters without spaces (got 12 "
+            "characters)");
+  c.http.token = kToken;
+  c.http.read_token = kToken;
+  EXPECT_EQ(invalid_argument_message([&] {
+              hitch::app::validate_serve_config(c);
+            }).rfind("config: http.read_token must differ from http.token", 0),
+            0U);
+  // And the start-up summary says where the token comes from, never what it is.
+  c.http.read_token = kReadToken;
+  const std::string summary = hitch::app::describe(c);
+  EXPECT_EQ(summary.find(kToken), std::string::npos) << summary;
+  EXPECT_EQ(summary.find(kReadToken), std::string::npos) << summary;
+  EXPECT_NE(summary.find("token from config"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("read-only token set"), std::string::npos) << summary;
+}
+
+TEST_F(ServeConfigTest, HttpValidationErrorsNameTheKey) {
+  struct Case {
+    std::string toml;      // the [http] or [stream] lines
+    std::string expected;  // the start of the message, after "config: "
+  };
+  const std::vector<Case> cases{
+      {"[http]\nopen_reads = \"yes\"", "http.open_reads must be true or false (got string"},
+      {"[http]\ntoken_file = 3", "http.token_file must be a string (got 3)"},
+      {"[http]\nstatic_dir = false", "http.static_dir must be a string (got false)"},
+      {"[http]\nallowed_origins = \"http://a\"",
+       "http.allowed_origins must be an array of strings (got string \"http://a\")"},
+      {"[http]\nallowed_origins = [\"http://a\", 5]",
+       "http.allowed_origins[1] must be a string (got 5)"},
+      {"[http]\nallowed_origins = [\"ftp://a\"]",
+       "http.allowed_origins[0]: origin 'ftp://a' must start with http:// or https://"},
+      {"[http]\nallowed_origins = [\"tablet.local\"]",
+       "http.allowed_origins[0]: origin 'tablet.local' must start with http:// or https://"},
+      {"[http]\nallowed_origins = [\"http://a.local:8080/\"]",
+       "http.allowed_origins[0]: origin 'http://a.local:8080/' must not have a path"},
+      {"[http]\nallowed_origins = [\"https://a.local/app\"]",
+       "http.allowed_origins[0]: origin 'https://a.local/app' must not have a path"},
+      {"[http]\nallowed_origins = [\"http://Tablet.local\"]",
+       "http.allowed_origins[0]: origin 'http://Tablet.local' must be lower case"},
+      {"[http]\nallowed_origins = [\"http://\"]",
+       "http.allowed_origins[0]: origin 'http://' has no host"},
+      {"[http]\nallowed_origins = [\"http://:80\"]",
+       "http.allowed_origins[0]: origin 'http://:80' has no host"},
+      {"[http]\nallowed_origins = [\"http://a:0\"]",
+       "http.allowed_origins[0]: origin 'http://a:0' has a bad port"},
+      {"[http]\nallowed_origins = [\"http://a:65536\"]",
+       "http.allowed_origins[0]: origin 'http://a:65536' has a bad port"},
+      {"[http]\nallowed_origins = [\"http://a:\"]",
+       "http.allowed_origins[0]: origin 'http://a:' has a bad port"},
+      {"[http]\nallowed_origins = [\"*\"]",
+       "http.allowed_origins[0]: origin '*' must start with http:// or https://"},
+      {"[http]\nallowed_hosts = [\"\"]", "http.allowed_hosts[0]: must not be empty"},
+      {"[http]\nallowed_hosts = [\"a\", \"b c\"]",
+       "http.allowed_hosts[1]: host 'b c' must not contain spaces or '/'"},
+      {"[http]\nallowed_hosts = [\"http://a\"]",
+       "http.allowed_hosts[0]: host 'http://a' must not contain spaces or '/'"},
+      {"[http]\nthreads = 0", "http.threads must be an integer in [1, 16] (got 0)"},
+      {"[http]\nthreads = 17", "http.threads must be an integer in [1, 16] (got 17)"},
+      {"[http]\nthreads = 2.0", "http.threads must be an integer (got 2)"},
+      {"[http]\nmax_body_bytes = 1023",
+       "http.max_body_bytes must be an integer in [1024, 268435456] (got 1023)"},
+      {"[http]\nmax_body_bytes = 268435457",
+       "http.max_body_bytes must be an integer in [1024, 268435456] (got 268435457)"},
+      {"[http]\nmax_connections = 0",
+       "http.max_connections must be an integer in [1, 1024] (got 0)"},
+      {"[http]\nmax_connections = 1025",
+       "http.max_connections must be an integer in [1, 1024] (got 1025)"},
+      {"[http]\nmax_connections = -1",
+       "http.max_connections must be an integer in [1, 1024] (got -1)"},
+      {"[http]\nlistens = \"127.0.0.1:1\"", "unknown key 'http.listens'"},
+      {"[stream]\nrate_hz = 0", "stream.rate_hz must be finite and > 0 (got 0)"},
+      {"[stream]\nrate_hz = -1", "stream.rate_hz must be finite and > 0 (got -1)"},
+      {"[stream]\nrate_hz = inf", "stream.rate_hz must be finite and > 0 (got inf)"},
+      {"[stream]\nrate_hz = \"10\"", "stream.rate_hz must be a number (got string \"10\")"},
+      {"[stream]\nqueue_capacity = 0",
+       "stream.queue_capacity must be an integer in [1, 4096] (got 0)"},
+      {"[stream]\nqueue_capacity = 4097",
+       "stream.queue_capacity must be an integer in [1, 4096] (got 4097)"},
+      {"[stream]\nqueue = 1", "unknown key 'stream.queue'"},
+      {"stream = 1", "stream must be a table"},
+  };
+  for (const Case& k : cases) {
+    const std::string e = toml_error(k.toml + "\n");
+    EXPECT_EQ(e.rfind("config: " + k.expected, 0), 0U) << k.toml << "\n -> " << e;
+    if (k.toml.find('\n') != std::string::npos) {
+      EXPECT_NE(e.find("hitch.toml (line 2)"), std::string::npos) << e;
+    }
+  }
+  // The same through JSON, a few of them (JSON has no line numbers).
+  EXPECT_EQ(
+      json_error(R"({"http": {"allowed_origins": ["http://a/"]}})")
+          .rfind("config: http.allowed_origins[0]: origin 'http://a/' must not have a path", 0),
+      0U);
+  EXPECT_EQ(json_error(R"({"http": {"allowed_hosts": [null]}})")
+                .rfind("config: http.allowed_hosts[0] must be a string (got null)", 0),
+            0U);
+  EXPECT_EQ(json_error(R"({"http": {"max_connections": 18446744073709551615}})")
+                .rfind("config: http.max_connections must be an integer in [1, 1024] (got "
+                       "18446744073709551615)",
+                       0),
+            0U);
+  EXPECT_EQ(json_error(R"({"http": {"open_reads": 1}})")
+                .rfind("config: http.open_reads must be true or false (got 1)", 0),
+            0U);
+  EXPECT_EQ(json_error(R"({"stream": {"queue_capacity": 1.5}})")
+                .rfind("config: stream.queue_capacity must be an integer (got 1.5)", 0),
+            0U);
+  EXPECT_EQ(json_error(R"({"stream": {"rates_hz": 1}})")
+                .rfind("config: unknown key 'stream.rates_hz'", 0),
+            0U);
+}
+
+TEST(ServeConfigHttp, ValidateChecksAConfigBuiltInCode) {
+  const auto error = [](void (*change)(ServeConfig&)) {
+    ServeConfig c = default_serve_config();
+    change(c);
+    return invalid_argument_message([&] { hitch::app::validate_serve_config(c); });
+  };
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.threads = 0; }),
+            "config: http.threads must be an integer in [1, 16] (got 0)");
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.max_body_bytes = 1 << 29; }),
+            "config: http.max_body_bytes must be an integer in [1024, 268435456] (got 536870912)");
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.max_connections = 0; }),
+            "config: http.max_connections must be an integer in [1, 1024] (got 0)");
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.stream_queue_capacity = 5000; }),
+            "config: stream.queue_capacity must be an integer in [1, 4096] (got 5000)");
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.stream_rate_hz = std::nan(""); }),
+            "config: stream.rate_hz must be finite and > 0 (got nan)");
+  EXPECT_EQ(error([](ServeConfig& c) {
+              c.http.allowed_origins = {"http://ok", "http://x/"};
+            }).rfind("config: http.allowed_origins[1]: origin 'http://x/' must not have a path", 0),
+            0U);
+  EXPECT_EQ(error([](ServeConfig& c) {
+              c.http.allowed_hosts = {"a/b"};
+            }).rfind("config: http.allowed_hosts[0]: host 'a/b'", 0),
+            0U);
+  EXPECT_EQ(error([](ServeConfig& c) { c.http.token_file = std::string("a\0b", 3); }),
+            "config: http.token_file: must not contain a NUL character");
+  EXPECT_EQ(error([](ServeConfig& c) {
+              c.http.open_reads = true;
+              c.http.static_dir = "web";
+              c.http.allowed_origins = {"https://[::1]:8443", "http://192.168.1.20"};
+              c.http.allowed_hosts = {"*", "[::1]:8080", "tractor.local"};
+            }),
+            "");
+}
+
+TEST_F(ServeConfigTest, StreamRateAboveTheLoopRateIsRefused) {
+  const std::string above = toml_error("[stream]\nrate_hz = 10.5\n");
+  EXPECT_EQ(above.rfind("config: stream.rate_hz (10.5) must be <= 1 / loop.period_s (10)", 0), 0U)
+      << above;
+  EXPECT_NE(above.find("hitch.toml"), std::string::npos) << above;
+  const std::string slower =
+      json_error(R"({"loop": {"period_s": 0.2}, "supervisor": {"watchdog_timeout_s": 0.5}})");
+  // 10 Hz (the default) is above a 5 Hz loop: the default rate does not follow the period.
+  EXPECT_EQ(slower.rfind("config: stream.rate_hz (10) must be <= 1 / loop.period_s (5)", 0), 0U)
+      << slower;
+  EXPECT_EQ(load_serve_config(write("r.toml",
+                                    "[loop]\nperiod_s = 0.2\n[supervisor]\n"
+                                    "watchdog_timeout_s = 0.5\n[stream]\nrate_hz = 5\n"))
+                .http.stream_rate_hz,
+            5.0);
+  EXPECT_EQ(load_serve_config(write("s.toml", "[stream]\nrate_hz = 0.5\n")).http.stream_rate_hz,
+            0.5);
+  // At the bound, with the rounding of 1 / period_s.
+  EXPECT_NO_THROW((void)load_serve_config(
+      write("t.toml", "[loop]\nperiod_s = 0.03\n[stream]\nrate_hz = 33.333333333333336\n")));
+}
+
+TEST(ServeConfigDescribe, SaysWhereTheTokenComesFromAndWhatIsOpen) {
+  ServeConfig c = default_serve_config();
+  const std::string plain = hitch::app::describe(c);
+  EXPECT_NE(plain.find("token from ./data/api-token"), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("reads open"), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("dashboard"), std::string::npos) << plain;
+  c.http.token_file = "/etc/hitch/api-token";
+  c.http.open_reads = true;
+  c.http.static_dir = "/usr/share/hitch/web";
+  const std::string open = hitch::app::describe(c);
+  EXPECT_NE(open.find("token from /etc/hitch/api-token"), std::string::npos) << open;
+  EXPECT_NE(open.find("reads open to the network"), std::string::npos) << open;
+  EXPECT_NE(open.find("dashboard from /usr/share/hitch/web"), std::string::npos) << open;
 }
 
 TEST_F(ServeConfigTest, FileErrorsNameThePath) {

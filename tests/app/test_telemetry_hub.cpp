@@ -28,7 +28,8 @@ TEST(DurationHistogram, QuantilesAreWithinOneBinAndNeverOptimistic) {
   }
   std::sort(v.begin(), v.end());
   for (double p : {0.5, 0.9, 0.99, 0.999}) {
-    const double exact = v[static_cast<std::size_t>(std::ceil(p * v.size())) - 1];
+    const double exact =
+        v[static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1];
     EXPECT_GE(h.quantile(p), exact * (1 - 1e-12)) << p;
     EXPECT_LE(h.quantile(p), exact * DurationHistogram::kGrowth * (1 + 1e-12)) << p;
   }
