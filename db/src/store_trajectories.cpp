@@ -150,6 +150,14 @@ void Store::set_active_trajectory(std::string_view id, std::optional<int> versio
   t.commit();
 }
 
+void Store::clear_active_trajectory() {
+  impl_->require_writable("clear_active_trajectory");
+  detail::Transaction t(impl_->db, /*durable=*/true);
+  StatementScope s(impl_->statement("DELETE FROM active_trajectory"));
+  s->run();
+  t.commit();
+}
+
 std::optional<TrajectoryRecord> Store::active_trajectory() const {
   StatementScope s(
       impl_->statement(select_records("t.canonical_json") + " WHERE a.slot IS NOT NULL"));

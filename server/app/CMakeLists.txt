@@ -20,6 +20,7 @@ add_library(hitch_app_lib STATIC
   bench.cpp
   bench_report.cpp
   cli.cpp
+  config_document.cpp
   csv_writer.cpp
   live_stream.cpp
   run_recorder.cpp

@@ -152,10 +152,11 @@ Service::Service(const ServeConfig& config_in, const ServiceOptions& options)
   trajectory::ImportOptions import = trajectory::ImportOptions::for_vehicle(
       control::VehicleGeometry{}, config.runtime.controller.limits);
   import.field_origin = config.runtime.field_origin;
-  ActiveTrajectory active;
-  active.path = config.runtime.path
-                    ? config.runtime.path
-                    : std::make_shared<const control::Path>(control::make_figure_eight());
+  ActiveTrajectory builtin;
+  builtin.path = config.runtime.path
+                     ? config.runtime.path
+                     : std::make_shared<const control::Path>(control::make_figure_eight());
+  ActiveTrajectory active = builtin;
   if (std::optional<ActiveTrajectory> stored = stored_active(db_file, import)) {
     active = *stored;
     spdlog::info("following the stored active trajectory {} v{} '{}' ({:.1f} m)", active.id,
@@ -225,7 +226,7 @@ Service::Service(const ServeConfig& config_in, const ServiceOptions& options)
   settings.store_file = db_file;
   ApiServices services{p.rt.get(),       p.hub.get(),     p.store.get(),
                        p.recorder.get(), p.metrics.get(), p.stream.get()};
-  p.api = std::make_unique<Api>(settings, services, active);
+  p.api = std::make_unique<Api>(settings, services, active, builtin);
   Api* api = p.api.get();
   p.server = std::make_unique<http::HttpServer>(
       server_options(config), [api](const http::Request& r) { return api->handle(r); },

@@ -457,7 +457,11 @@ TEST_F(ApiRoutes, OpenApiDocumentHasExactlyTheRoutes) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     expected[std::string(route.path)].insert(method);
   }
-  expected["/api/v1/stream"].insert("get");
+  expected["/api/v1/stream"].insert("get");  // in the table too: a GET without upgrade is 426
+  const Reply plain = svc_->get("/api/v1/stream");
+  EXPECT_EQ(plain.status, 426);
+  EXPECT_EQ(error_code(plain), "upgrade_required");
+  EXPECT_EQ(plain.header("upgrade").value_or(""), "websocket");
   std::map<std::string, std::set<std::string>> documented;
   const std::set<std::string> verbs = {"get", "put", "post", "delete", "head", "patch"};
   ASSERT_TRUE(doc["paths"].is_object());
@@ -660,8 +664,27 @@ TEST_F(ApiTrajectories, ActivateRefusedWhileEngagedAcceptedAfterDisengage) {
   for (const json& item : svc_->get_json("/api/v1/trajectories")["trajectories"]) {
     EXPECT_EQ(item["active"], item["id"] == id) << item.dump();
   }
+  EXPECT_MEMBERS(svc_->get_json("/api/v1/trajectories/active"),
+                 R"({"version": 1, "name": "fig8-active", "source": "store"})");
   ASSERT_NO_FATAL_FAILURE(svc_->ensure_engaged("centralized"));
   EXPECT_EQ(run(current_run())["trajectory_id"], id);
+
+  // Back to the built-in path by its id: the stored one is no longer active.
+  ASSERT_NO_FATAL_FAILURE(svc_->ensure_standby("centralized"));
+  r = svc_->post("/api/v1/trajectories/figure-8/activate");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_MEMBERS(body_json(r), R"({"accepted": true, "remembered": true,
+                                   "trajectory": {"id": "figure-8", "source": "builtin"}})");
+  EXPECT_MEMBERS(svc_->status()["trajectory"], R"({"id": "figure-8", "source": "builtin"})");
+  const json active = svc_->get_json("/api/v1/trajectories/active");
+  EXPECT_MEMBERS(active, R"({"id": "figure-8", "version": 0, "source": "builtin",
+                            "geometry": {"closed": true}})");
+  EXPECT_NEAR(active["geometry"]["length_m"].get<double>(), control::make_figure_eight().length_m(),
+              1e-6);
+  expect_preview(active["preview_m"], true);
+  for (const json& item : svc_->get_json("/api/v1/trajectories")["trajectories"]) {
+    EXPECT_FALSE(item["active"].get<bool>()) << item.dump();
+  }
 }
 
 }  // namespace

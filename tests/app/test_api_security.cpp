@@ -276,5 +276,33 @@ TEST(ApiTokenFile, ReadableByOthersIsRefusedNamingTheFile) {
   EXPECT_EQ(service.token_origin(), file.string());
 }
 
+// The dashboard's folder (http.static_dir) is served outside /api/ and /metrics, and nothing
+// outside it: the routes keep their answers, a path escaping the folder is refused.
+TEST(ApiStaticFiles, TheDashboardFolderIsServedBesideTheApi) {
+  TempDir web;
+  {
+    std::ofstream index(web.path() / "index.html");
+    index << "<!doctype html><title>hitch</title>";
+  }
+  {
+    std::ofstream secret(web.path().parent_path() / "hitch-static-outside.txt");
+    secret << "outside";
+  }
+  LiveService svc([&](ServeConfig& c) { c.http.static_dir = web.path().string(); });
+  const Reply page = svc.get("/");
+  EXPECT_EQ(page.status, 200);
+  EXPECT_EQ(page.body, "<!doctype html><title>hitch</title>");
+  EXPECT_NE(page.header("content-type").value_or("").find("text/html"), std::string::npos);
+  EXPECT_EQ(svc.get("/index.html").status, 200);
+  EXPECT_EQ(svc.get("/missing.js").status, 404);
+  EXPECT_NE(svc.get("/../hitch-static-outside.txt").body, "outside");
+  EXPECT_NE(svc.get("/%2e%2e/hitch-static-outside.txt").body, "outside");
+  const Reply status = svc.get("/api/v1/status");
+  EXPECT_EQ(status.status, 200);
+  EXPECT_TRUE(body_json(status).contains("mode"));
+  EXPECT_EQ(svc.get("/metrics").status, 200);
+  std::filesystem::remove(web.path().parent_path() / "hitch-static-outside.txt");
+}
+
 }  // namespace
 }  // namespace hitch::app::api_test

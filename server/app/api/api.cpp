@@ -26,8 +26,9 @@ struct Route {
   RouteFn fn;
 };
 
-// The route table: every route of docs/api.md and openapi.json (a test holds them equal; the
-// WebSocket /api/v1/stream is the HTTP server's, before this handler).
+// The route table: every route of docs/api.md and openapi.json (a test holds them equal). The
+// WebSocket upgrades on /api/v1/stream go to the stream hub before this handler; a plain GET
+// there reaches it and is told to upgrade.
 constexpr std::array kRoutes = {
     Route{"GET", "/api/v1/status", Access::kRead, api::get_status},
     Route{"POST", "/api/v1/mode", Access::kOperate, api::post_mode},
@@ -35,6 +36,7 @@ constexpr std::array kRoutes = {
     Route{"POST", "/api/v1/disengage", Access::kOperate, api::post_disengage},
     Route{"GET", "/api/v1/trajectories", Access::kRead, api::get_trajectories},
     Route{"POST", "/api/v1/trajectories", Access::kOperate, api::post_trajectory},
+    Route{"GET", "/api/v1/trajectories/active", Access::kRead, api::get_active_trajectory},
     Route{"GET", "/api/v1/trajectories/{id}", Access::kRead, api::get_trajectory},
     Route{"POST", "/api/v1/trajectories/{id}/activate", Access::kOperate, api::post_activate},
     Route{"GET", "/api/v1/runs", Access::kRead, api::get_runs},
@@ -44,6 +46,7 @@ constexpr std::array kRoutes = {
     Route{"GET", "/api/v1/runs/{id}/samples", Access::kRead, api::get_run_samples},
     Route{"GET", "/api/v1/runs/{id}/summary", Access::kRead, api::get_run_summary},
     Route{"GET", "/api/v1/runs/{id}/events", Access::kRead, api::get_run_events},
+    Route{"GET", "/api/v1/stream", Access::kRead, api::get_stream_without_upgrade},
     Route{"GET", "/api/v1/openapi.json", Access::kRead, api::get_openapi},
     Route{"GET", "/metrics", Access::kRead, api::get_metrics},
 };
@@ -154,7 +157,8 @@ std::vector<RouteInfo> api_routes() {
   return routes;
 }
 
-Api::Api(ApiSettings settings, ApiServices services, ActiveTrajectory active) {
+Api::Api(ApiSettings settings, ApiServices services, ActiveTrajectory active,
+         ActiveTrajectory builtin) {
   if (settings.operator_token.empty()) {
     throw std::invalid_argument("Api: the operator token is empty");
   }
@@ -162,8 +166,10 @@ Api::Api(ApiSettings settings, ApiServices services, ActiveTrajectory active) {
       services.recorder == nullptr || services.metrics == nullptr || services.stream == nullptr) {
     throw std::invalid_argument("Api: a service is missing");
   }
+  if (!active.path || !builtin.path) throw std::invalid_argument("Api: a path is missing");
   settings.import_options.validate();
-  state_ = std::make_unique<State>(std::move(settings), services, std::move(active));
+  state_ =
+      std::make_unique<State>(std::move(settings), services, std::move(active), std::move(builtin));
 }
 
 Api::~Api() = default;
@@ -194,8 +200,10 @@ http::Response Api::handle(const http::Request& request) {
     for (const Route& route : kRoutes) {
       if (!matches(route.pattern, parts, params)) continue;
       if (route.method != method) {
-        if (!allow.empty()) allow += ", ";
-        allow += route.method;
+        if (allow.find(route.method) == std::string::npos) {
+          if (!allow.empty()) allow += ", ";
+          allow += route.method;
+        }
         continue;
       }
       if (auto refusal = check_access(*state_, request, route.access, false)) return *refusal;
@@ -217,6 +225,14 @@ http::Response Api::handle(const http::Request& request) {
 namespace api {
 
 extern const std::string_view kOpenApiJson;  // openapi_document.cpp, generated from openapi.json
+
+http::Response get_stream_without_upgrade(State& /*s*/, const http::Request& /*r*/,
+                                          const PathParams& /*p*/) {
+  http::Response r = http::json_error(426, "upgrade_required",
+                                      "/api/v1/stream is a WebSocket: send Upgrade: websocket");
+  r.headers.emplace_back("Upgrade", "websocket");
+  return r;
+}
 
 http::Response get_openapi(State& /*s*/, const http::Request& /*r*/, const PathParams& /*p*/) {
   http::Response r;

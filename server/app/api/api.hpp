@@ -70,15 +70,17 @@ struct RouteInfo {
   std::string_view path;        ///< With "{id}" for a path parameter.
   bool needs_operator = false;  ///< POST routes: the operator token, always.
 };
-/// Every route the handler serves, besides the WebSocket upgrade on /api/v1/stream (which the
-/// HTTP server hands to the stream hub before the handler sees it).
+/// Every route the handler serves. The WebSocket upgrade on /api/v1/stream is handed to the
+/// stream hub by the HTTP server before the handler; a GET there without it is answered 426.
 [[nodiscard]] std::vector<RouteInfo> api_routes();
 
 class Api {
  public:
-  /// Opens the API's store connection (StoreError when it cannot). std::invalid_argument for a
-  /// missing service or an empty operator token.
-  Api(ApiSettings settings, ApiServices services, ActiveTrajectory active);
+  /// Opens the API's store connection (StoreError when it cannot). `active` is what the runtime
+  /// follows now, `builtin` the configured path (activating its id returns to it).
+  /// std::invalid_argument for a missing service or path, or an empty operator token.
+  Api(ApiSettings settings, ApiServices services, ActiveTrajectory active,
+      ActiveTrajectory builtin);
   ~Api();
   Api(const Api&) = delete;
   Api& operator=(const Api&) = delete;

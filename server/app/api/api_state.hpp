@@ -28,12 +28,14 @@ struct Api::State {
 
   mutable std::mutex active_mutex;  ///< Guards `active`.
   ActiveTrajectory active;
+  const ActiveTrajectory builtin;  ///< The configured path (its id activates it again).
 
-  State(ApiSettings s, ApiServices v, ActiveTrajectory a)
+  State(ApiSettings s, ApiServices v, ActiveTrajectory a, ActiveTrajectory b)
       : settings(std::move(s)),
         services(v),
         store(db::Store::open(settings.store_file)),
-        active(std::move(a)) {}
+        active(std::move(a)),
+        builtin(std::move(b)) {}
 };
 
 namespace api {
@@ -52,6 +54,7 @@ http::Response post_run_stop(State& s, const http::Request& r, const PathParams&
 http::Response post_trajectory(State& s, const http::Request& r, const PathParams& p);
 http::Response get_trajectories(State& s, const http::Request& r, const PathParams& p);
 http::Response get_trajectory(State& s, const http::Request& r, const PathParams& p);
+http::Response get_active_trajectory(State& s, const http::Request& r, const PathParams& p);
 http::Response post_activate(State& s, const http::Request& r, const PathParams& p);
 http::Response get_runs(State& s, const http::Request& r, const PathParams& p);
 http::Response get_run(State& s, const http::Request& r, const PathParams& p);
@@ -60,6 +63,7 @@ http::Response get_run_summary(State& s, const http::Request& r, const PathParam
 http::Response get_run_events(State& s, const http::Request& r, const PathParams& p);
 http::Response get_metrics(State& s, const http::Request& r, const PathParams& p);
 http::Response get_openapi(State& s, const http::Request& r, const PathParams& p);
+http::Response get_stream_without_upgrade(State& s, const http::Request& r, const PathParams& p);
 
 nlohmann::json status_body(const State& s);
 

@@ -84,6 +84,30 @@ std::variant<db::TrajectoryRecord, http::Response> find_trajectory(const State& 
   return *std::get<0>(found);
 }
 
+/// Back to the configured path (the stored active trajectory is forgotten).
+http::Response activate_builtin(State& s) {
+  const runtime::RequestResult result = s.services.runtime->request_path(s.builtin.path);
+  if (!result.accepted) return refused(result, "trajectory activation");
+  {
+    std::lock_guard<std::mutex> lock(s.active_mutex);
+    s.active = s.builtin;
+  }
+  s.services.recorder->set_trajectory_id(s.builtin.id);
+  auto remembered = with_store(s, [](db::Store& store) {
+    store.clear_active_trajectory();
+    return true;
+  });
+  nlohmann::json body = answer_body(result);
+  body["trajectory"] = {{"id", s.builtin.id},
+                        {"version", 0},
+                        {"name", s.builtin.name},
+                        {"source", "builtin"},
+                        {"active", true}};
+  body["remembered"] = std::holds_alternative<bool>(remembered);
+  spdlog::info("built-in path {} activated", s.builtin.id);
+  return json_response(200, body);
+}
+
 }  // namespace
 
 http::Response post_trajectory(State& s, const http::Request& r, const PathParams& /*p*/) {
@@ -153,11 +177,39 @@ http::Response get_trajectory(State& s, const http::Request& r, const PathParams
   return json_response(200, body);
 }
 
+http::Response get_active_trajectory(State& s, const http::Request& /*r*/,
+                                     const PathParams& /*p*/) {
+  ActiveTrajectory active;
+  {
+    std::lock_guard<std::mutex> lock(s.active_mutex);
+    active = s.active;
+  }
+  // The geometry and preview of whatever is followed, built-in path included: its segments go
+  // through the importer like an upload (export_segments_json is its canonical form).
+  const std::string definition = trajectory::export_segments_json(*active.path, active.name);
+  const trajectory::ImportResult again = trajectory::import_trajectory(
+      definition, trajectory::Format::kJsonSegments, s.settings.import_options, active.name);
+  nlohmann::json body = {{"id", active.id},
+                         {"version", active.version},
+                         {"name", active.name},
+                         {"source", active.source},
+                         {"active", true}};
+  if (again.ok()) {
+    body["geometry"] = geometry_json(*again.trajectory);
+    body["preview_m"] = preview_json(*again.trajectory);
+  } else {
+    body["geometry"] = nullptr;
+    body["preview_m"] = nullptr;
+  }
+  return json_response(200, body);
+}
+
 http::Response post_activate(State& s, const http::Request& r, const PathParams& p) {
   if (!r.body.empty() && r.body.find_first_not_of(" \t\r\n{}") != std::string::npos) {
     return http::json_error(400, "unknown_field",
                             "activate takes no body (the version is a query parameter)");
   }
+  if (p[0] == s.builtin.id && r.query.count("version") == 0) return activate_builtin(s);
   auto found = find_trajectory(s, r, p[0]);
   if (auto* error = std::get_if<http::Response>(&found)) return *error;
   const db::TrajectoryRecord* record = &std::get<db::TrajectoryRecord>(found);

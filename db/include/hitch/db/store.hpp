@@ -109,6 +109,8 @@ class Store {
       std::string_view id, std::optional<int> version = std::nullopt) const;
   /// Makes a version (the latest when empty) the active trajectory. kNotFound if unknown.
   void set_active_trajectory(std::string_view id, std::optional<int> version = std::nullopt);
+  /// No stored trajectory is active any more (the application follows its built-in path).
+  void clear_active_trajectory();
   [[nodiscard]] std::optional<TrajectoryRecord> active_trajectory() const;
 
   // ---- Maintenance.
