@@ -97,6 +97,8 @@ TEST_F(ApiSecurity, LoopbackReadsNeedNoToken) {
     const Reply r = svc_->get(target);
     if (target == "/api/v1/trajectories/figure-8") {
       EXPECT_EQ(r.status, 404) << target;  // the built-in path is not in the store
+    } else if (target == "/api/v1/stream") {
+      EXPECT_EQ(r.status, 426) << target;  // a plain GET: past the access check, told to upgrade
     } else {
       EXPECT_EQ(r.status, 200) << target << " " << r.body.substr(0, 200);
     }
