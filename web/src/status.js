@@ -1,0 +1,160 @@
+// Status and banners: the connection indicator (#connection) and the disconnected banner with
+// its retry countdown, the fault banner (#fault-banner: red for supervisor faults, amber when
+// the only fault is storage_degraded), the safe-state and token-needed banners, and the status
+// panel (mode, supervisor state, link, trajectory, run, estimator, loop, storage). Fed by the
+// stream's hello/telemetry and by GET /api/v1/status polls.
+
+const $ = (id) => document.getElementById(id);
+
+function text(id, value) {
+  const e = $(id);
+  if (e && e.textContent !== value) e.textContent = value;
+}
+
+const age = (v) => (Number.isFinite(v) ? (v < 1 ? `${Math.round(v * 1000)} ms` : `${v.toFixed(1)} s`) : '–');
+
+export class StatusView {
+  constructor() {
+    this.connection = $('connection');
+    this.disconnected = $('disconnected-banner');
+    this.faultBanner = $('fault-banner');
+    this.stateBanner = $('state-banner');
+    this.authBanner = $('auth-banner');
+    this.conn = { state: 'disconnected', reason: 'connecting', retryAt: 0, attempt: 0 };
+    this.telemetryFaults = null;
+    this.telemetryAtMs = 0;
+    this.statusFaults = [];
+    this.tripFaults = [];
+    this.state = '';
+    this.dropped = 0;
+    setInterval(() => this.renderConnection(), 250);
+    this.renderConnection();
+  }
+
+  setConnection(info) {
+    this.conn = info;
+    this.renderConnection();
+  }
+
+  renderConnection() {
+    const { state, reason, retryAt, attempt } = this.conn;
+    const connected = state === 'connected';
+    if (this.connection.dataset.state !== state) this.connection.dataset.state = state;
+    text('connection-text', connected ? 'Connected' : 'Disconnected');
+    if (connected) {
+      if (!this.disconnected.hidden) this.disconnected.hidden = true;
+      return;
+    }
+    if (this.disconnected.hidden) this.disconnected.hidden = false;
+    const wait = Math.max(0, (retryAt - Date.now()) / 1000);
+    let detail;
+    if (reason === 'connecting') detail = 'connecting to the vehicle…';
+    else if (wait > 0.05) detail = `${reason}; retrying in ${wait.toFixed(1)} s (attempt ${attempt + 1})`;
+    else detail = `${reason}; retrying now…`;
+    text('disconnected-detail', detail);
+  }
+
+  /** 401 on a read: this address needs a token to read. */
+  setAuthNeeded(needed) {
+    if (this.authBanner.hidden === !needed) return;
+    this.authBanner.hidden = !needed;
+  }
+
+  onStatus(s) {
+    if (!s) return;
+    this.statusFaults = Array.isArray(s.faults) ? s.faults : [];
+    const sup = s.supervisor || {};
+    this.tripFaults = Array.isArray(sup.trip_faults) ? sup.trip_faults : [];
+    // The stream is fresher than a poll: the poll sets mode/state only without live telemetry.
+    if (!this.telemetryFresh()) {
+      text('status-mode', s.mode || '–');
+      this.setState(sup.state || '–');
+    }
+    const link = s.link || {};
+    const frames = link.frames && Number.isFinite(link.frames.received) ? `${link.frames.received} frames received` : '';
+    $('status-link').title = frames;
+    text(
+      'status-link',
+      `${link.transport || '–'} · GNSS ${age(link.tractor_gnss_age_s)} / ${age(link.trailer_gnss_age_s)} · steer ${age(
+        link.tractor_steer_age_s,
+      )} / ${age(link.trailer_feedback_age_s)}`,
+    );
+    const traj = s.trajectory || {};
+    text('status-trajectory', traj.name || '–');
+    const length = Number.isFinite(traj.length_m) ? ` · ${traj.length_m.toFixed(1)} m` : '';
+    text(
+      'status-trajectory-detail',
+      traj.source === 'builtin' ? `built-in${length}` : `${traj.id || '?'} v${traj.version ?? '?'}${length}`,
+    );
+    text('status-run', s.run ? `run ${s.run.id}${Number.isFinite(s.run.samples) ? ` · ${s.run.samples} samples` : ''}` : 'none (not engaged)');
+    const est = s.estimator;
+    text('status-estimator', est ? `${est.status || '–'}` : '–');
+    const loop = s.loop || {};
+    text(
+      'status-loop',
+      `${Number.isFinite(loop.period_s) ? `${(loop.period_s * 1000).toFixed(0)} ms` : '–'} · overruns ${loop.overruns ?? '–'} · telemetry dropped ${
+        loop.telemetry_dropped ?? '–'
+      }`,
+    );
+    const st = s.storage || {};
+    text(
+      'status-storage',
+      `${st.degraded ? 'DEGRADED · ' : ''}written ${st.samples_written ?? '–'} · queued ${st.queued ?? '–'} · dropped ${st.dropped ?? '–'}${
+        st.last_error ? ` · ${st.last_error}` : ''
+      }`,
+    );
+    text('status-version', s.version ? `hitch ${s.version}` : '');
+    this.renderFaults();
+  }
+
+  onTelemetry(msg) {
+    this.telemetryFaults = Array.isArray(msg.faults) ? msg.faults : [];
+    this.telemetryAtMs = Date.now();
+    text('status-mode', msg.mode || '–');
+    this.setState(msg.state || '–');
+    this.renderFaults();
+  }
+
+  onDropped(count) {
+    this.dropped += count;
+    text('status-dropped', `${this.dropped} live messages lost (slow link)`);
+  }
+
+  telemetryFresh() {
+    return this.conn.state === 'connected' && Date.now() - this.telemetryAtMs < 1500;
+  }
+
+  setState(state) {
+    text('status-state', state);
+    const e = $('status-state');
+    if (e.dataset.state !== state) e.dataset.state = state;
+    this.state = state;
+  }
+
+  renderFaults() {
+    const faults = this.telemetryFresh() && this.telemetryFaults ? [...this.telemetryFaults] : [...this.statusFaults];
+    // The poll adds the service's own faults if the stream has not (yet) carried them.
+    for (const f of this.statusFaults) if (f === 'storage_degraded' && !faults.includes(f)) faults.push(f);
+    const banner = this.faultBanner;
+    if (!faults.length) {
+      if (!banner.hidden) banner.hidden = true;
+    } else {
+      const severity = faults.every((f) => f === 'storage_degraded') ? 'warn' : 'fault';
+      if (banner.dataset.severity !== severity) banner.dataset.severity = severity;
+      const label = severity === 'warn' ? 'WARNING' : 'FAULT';
+      const note = severity === 'warn' ? ' — samples are not being recorded; control continues' : '';
+      text('fault-label', label);
+      text('fault-names', faults.join(', '));
+      text('fault-note', note);
+      if (banner.hidden) banner.hidden = false;
+    }
+    const safe = this.state === 'safe_state';
+    if (this.stateBanner.hidden === safe) this.stateBanner.hidden = !safe;
+    if (safe) {
+      text(
+        'state-trip',
+        this.tripFaults.length ? `tripped by ${this.tripFaults.join(', ')}` : 'cause not reported',
+      );
+    }
+  }
+}
