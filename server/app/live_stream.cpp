@@ -4,22 +4,13 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "json_values.hpp"
 #include "run_recorder.hpp"
 #include "wall_clock.hpp"
 
 namespace hitch::app {
 
 namespace {
-
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
-
-nlohmann::json faults_json(std::uint32_t faults) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int b = 0; b < runtime::fault::kCount; ++b) {
-    if ((faults & (1u << b)) != 0) a.push_back(runtime::fault::name(1u << b));
-  }
-  return a;
-}
 
 nlohmann::json horizon(const float (&points)[runtime::kTelemetryHorizonPoints][2], int count) {
   nlohmann::json a = nlohmann::json::array();
@@ -64,17 +55,17 @@ std::string LiveStream::telemetry_message(const runtime::SampleTelemetry& t,
   j["mode"] = runtime::to_string(t.mode);
   j["state"] = runtime::to_string(t.state);
   j["steering"] = t.steering;
-  j["faults"] = faults_json(t.faults);
+  j["faults"] = fault_array(t.faults);
   if (storage_degraded) j["faults"].push_back("storage_degraded");
-  j["trip_faults"] = faults_json(t.trip_faults);
+  j["trip_faults"] = fault_array(t.trip_faults);
   j["estimate"] = {{"tractor",
-                    {{"x_m", number(t.estimate(kXt))},
-                     {"y_m", number(t.estimate(kYt))},
-                     {"psi_rad", number(t.estimate(kPsiT))}}},
+                    {{"x_m", finite_or_null(t.estimate(kXt))},
+                     {"y_m", finite_or_null(t.estimate(kYt))},
+                     {"psi_rad", finite_or_null(t.estimate(kPsiT))}}},
                    {"trailer",
-                    {{"x_m", number(t.estimate(kXi))},
-                     {"y_m", number(t.estimate(kYi))},
-                     {"psi_rad", number(t.estimate(kPsiI))}}}};
+                    {{"x_m", finite_or_null(t.estimate(kXi))},
+                     {"y_m", finite_or_null(t.estimate(kYi))},
+                     {"psi_rad", finite_or_null(t.estimate(kPsiI))}}}};
   if (truth) {
     j["truth"] = {
         {"tractor", {{"x_m", truth->x_t_m}, {"y_m", truth->y_t_m}, {"psi_rad", truth->psi_t_rad}}},
@@ -85,42 +76,45 @@ std::string LiveStream::telemetry_message(const runtime::SampleTelemetry& t,
   j["reference"] = {
       {"tractor", {{"x_m", t.tractor_reference.x_m}, {"y_m", t.tractor_reference.y_m}}},
       {"trailer", {{"x_m", t.trailer_reference.x_m}, {"y_m", t.trailer_reference.y_m}}}};
-  j["error_m"] = {{"tractor", number(t.tractor_error_m)}, {"trailer", number(t.trailer_error_m)}};
+  j["error_m"] = {{"tractor", finite_or_null(t.tractor_error_m)},
+                  {"trailer", finite_or_null(t.trailer_error_m)}};
   j["on_curve"] = {{"tractor", t.tractor_on_curve}, {"trailer", t.trailer_on_curve}};
-  j["command_rad"] = {{"tractor", number(t.command.tractor_rad)},
-                      {"trailer", number(t.command.trailer_rad)}};
-  j["measured_rad"] = {{"tractor", number(t.measured_steer_rad(0))},
-                       {"trailer", number(t.measured_steer_rad(1))}};
-  j["slip"] = {
-      {"mu", number(t.slip.mu)}, {"kappa", number(t.slip.kappa)}, {"eta", number(t.slip.eta)}};
+  j["command_rad"] = {{"tractor", finite_or_null(t.command.tractor_rad)},
+                      {"trailer", finite_or_null(t.command.trailer_rad)}};
+  j["measured_rad"] = {{"tractor", finite_or_null(t.measured_steer_rad(0))},
+                       {"trailer", finite_or_null(t.measured_steer_rad(1))}};
+  j["slip"] = {{"mu", finite_or_null(t.slip.mu)},
+               {"kappa", finite_or_null(t.slip.kappa)},
+               {"eta", finite_or_null(t.slip.eta)}};
   nlohmann::json agents = nlohmann::json::array();
   for (int k = 0; k < std::min(t.agents.count, control::kMaxAgentsPerController); ++k) {
     const control::AgentReport& a = t.agents.items[static_cast<std::size_t>(k)];
     agents.push_back({{"agent", control::to_string(a.agent)},
                       {"status", control::to_string(a.status)},
                       {"iterations", a.iterations},
-                      {"preparation", number(a.preparation_s)},
-                      {"feedback", number(a.feedback_s)},
+                      {"preparation", finite_or_null(a.preparation_s)},
+                      {"feedback", finite_or_null(a.feedback_s)},
                       {"fallback", a.used_fallback}});
   }
-  j["timing_s"] = {{"lateness", number(t.lateness_s)},
-                   {"loop", number(t.loop_duration_s)},
-                   {"gnss_to_command", t.gnss_to_command_s >= 0.0 ? number(t.gnss_to_command_s)
-                                                                  : nlohmann::json(nullptr)},
-                   {"preparation_wall", number(t.preparation_wall_s)},
-                   {"feedback_wall", number(t.feedback_wall_s)},
-                   {"estimator",
-                    {{"preparation", number(t.estimator_preparation_s)},
-                     {"feedback", number(t.estimator_feedback_s)},
-                     {"status", control::to_string(t.estimator_status)}}},
-                   {"agents", agents}};
+  j["timing_s"] = {
+      {"lateness", finite_or_null(t.lateness_s)},
+      {"loop", finite_or_null(t.loop_duration_s)},
+      {"gnss_to_command",
+       t.gnss_to_command_s >= 0.0 ? finite_or_null(t.gnss_to_command_s) : nlohmann::json(nullptr)},
+      {"preparation_wall", finite_or_null(t.preparation_wall_s)},
+      {"feedback_wall", finite_or_null(t.feedback_wall_s)},
+      {"estimator",
+       {{"preparation", finite_or_null(t.estimator_preparation_s)},
+        {"feedback", finite_or_null(t.estimator_feedback_s)},
+        {"status", control::to_string(t.estimator_status)}}},
+      {"agents", agents}};
   j["horizon_m"] = {{"tractor", horizon(t.predicted_tractor_m, t.predicted_points)},
                     {"trailer", horizon(t.predicted_trailer_m, t.predicted_points)}};
-  j["progress_m"] = number(t.progress_m);
-  j["ages_s"] = {{"tractor_gnss", number(t.tractor_gnss_age_s)},
-                 {"trailer_gnss", number(t.trailer_gnss_age_s)},
-                 {"tractor_steer", number(t.tractor_steer_age_s)},
-                 {"trailer_feedback", number(t.trailer_feedback_age_s)}};
+  j["progress_m"] = finite_or_null(t.progress_m);
+  j["ages_s"] = {{"tractor_gnss", finite_or_null(t.tractor_gnss_age_s)},
+                 {"trailer_gnss", finite_or_null(t.trailer_gnss_age_s)},
+                 {"tractor_steer", finite_or_null(t.tractor_steer_age_s)},
+                 {"trailer_feedback", finite_or_null(t.trailer_feedback_age_s)}};
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

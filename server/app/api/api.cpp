@@ -143,10 +143,6 @@ std::optional<http::Response> check_access(const Api::State& s, const http::Requ
                               "<token>); only loopback clients read without one");
 }
 
-nlohmann::json optional_number(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-}
-
 }  // namespace
 
 std::vector<RouteInfo> api_routes() {
@@ -265,11 +261,11 @@ nlohmann::json status_body(const State& s) {
 
   nlohmann::json link = {{"transport", rt.transport_name()}, {"running", rt.running()}};
   if (latest) {
-    link["tractor_gnss_age_s"] = optional_number(latest->tractor_gnss_age_s);
-    link["trailer_gnss_age_s"] = optional_number(latest->trailer_gnss_age_s);
-    link["tractor_steer_age_s"] = optional_number(latest->tractor_steer_age_s);
-    link["trailer_feedback_age_s"] = optional_number(latest->trailer_feedback_age_s);
-    link["gnss_to_command_s"] = optional_number(latest->gnss_to_command_s);
+    link["tractor_gnss_age_s"] = finite_or_null(latest->tractor_gnss_age_s);
+    link["trailer_gnss_age_s"] = finite_or_null(latest->trailer_gnss_age_s);
+    link["tractor_steer_age_s"] = finite_or_null(latest->tractor_steer_age_s);
+    link["trailer_feedback_age_s"] = finite_or_null(latest->trailer_feedback_age_s);
+    link["gnss_to_command_s"] = finite_or_null(latest->gnss_to_command_s);
     const runtime::LinkCounters& c = latest->link;
     link["frames"] = {{"received", c.received},           {"accepted", c.accepted},
                       {"decode_errors", c.decode_errors}, {"e2e_checksum", c.e2e_checksum},
@@ -293,9 +289,9 @@ nlohmann::json status_body(const State& s) {
                        {"source", s.active.source}};
   }
   if (latest) {
-    j["estimator"] = {{"mu", optional_number(latest->slip.mu)},
-                      {"kappa", optional_number(latest->slip.kappa)},
-                      {"eta", optional_number(latest->slip.eta)},
+    j["estimator"] = {{"mu", finite_or_null(latest->slip.mu)},
+                      {"kappa", finite_or_null(latest->slip.kappa)},
+                      {"eta", finite_or_null(latest->slip.eta)},
                       {"status", control::to_string(latest->estimator_status)}};
   } else {
     j["estimator"] = nullptr;

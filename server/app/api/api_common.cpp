@@ -68,15 +68,6 @@ nlohmann::json answer_body(const runtime::RequestResult& result) {
           {"state", runtime::to_string(result.state)}};
 }
 
-nlohmann::json fault_array(std::uint32_t faults) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int b = 0; b < runtime::fault::kCount; ++b) {
-    const std::uint32_t bit = 1u << b;
-    if ((faults & bit) != 0) a.push_back(runtime::fault::name(bit));
-  }
-  return a;
-}
-
 http::Response refused(const runtime::RequestResult& result, std::string_view what) {
   std::string message = std::string(what) + " refused: ";
   switch (result.refusal) {

@@ -14,6 +14,7 @@
 
 #include "api/api.hpp"
 #include "hitch/db/store.hpp"
+#include "json_values.hpp"
 
 namespace hitch::app {
 
@@ -96,8 +97,6 @@ std::variant<std::optional<bool>, http::Response> query_bool(const http::Request
 /// allowed).
 std::variant<std::optional<std::int64_t>, http::Response> query_time_ms(
     const http::Request& request, std::string_view name);
-/// Fault bit names as a JSON array.
-nlohmann::json fault_array(std::uint32_t faults);
 /// The store call under the API's connection; StoreError -> 503 store_unavailable (or 404 for
 /// kNotFound), invalid_argument -> 400.
 template <class F>

@@ -3,6 +3,8 @@
 // runtime (refused while engaged) and then remembers it in the store.
 #include <spdlog/spdlog.h>
 
+#include <functional>
+
 #include "api/api_state.hpp"
 #include "hitch/db/sha256.hpp"
 #include "hitch/trajectory/import.hpp"
@@ -84,27 +86,33 @@ std::variant<db::TrajectoryRecord, http::Response> find_trajectory(const State& 
   return *std::get<0>(found);
 }
 
-/// Back to the configured path (the stored active trajectory is forgotten).
-http::Response activate_builtin(State& s) {
-  const runtime::RequestResult result = s.services.runtime->request_path(s.builtin.path);
+/// Hands `next` to the runtime (refused while engaged), makes it the API's active trajectory and
+/// the next runs', and lets `remember` record it in the store. The answer says whether the store
+/// could: when not, the path is followed now but not after a restart.
+http::Response follow(State& s, ActiveTrajectory next, nlohmann::json trajectory,
+                      const std::function<void(db::Store&)>& remember) {
+  const runtime::RequestResult result = s.services.runtime->request_path(next.path);
   if (!result.accepted) return refused(result, "trajectory activation");
-  {
-    std::lock_guard<std::mutex> lock(s.active_mutex);
-    s.active = s.builtin;
-  }
-  s.services.recorder->set_trajectory_id(s.builtin.id);
-  auto remembered = with_store(s, [](db::Store& store) {
-    store.clear_active_trajectory();
+  s.services.recorder->set_trajectory_id(next.id);
+  const auto remembered = with_store(s, [&](db::Store& store) {
+    remember(store);
     return true;
   });
+  const bool stored = std::holds_alternative<bool>(remembered);
+  if (!stored) {
+    spdlog::error("trajectory {} v{} is followed but the store could not remember it", next.id,
+                  next.version);
+  }
+  spdlog::info("trajectory {} v{} '{}' activated ({})", next.id, next.version, next.name,
+               next.source);
+  {
+    std::lock_guard<std::mutex> lock(s.active_mutex);
+    s.active = std::move(next);
+  }
   nlohmann::json body = answer_body(result);
-  body["trajectory"] = {{"id", s.builtin.id},
-                        {"version", 0},
-                        {"name", s.builtin.name},
-                        {"source", "builtin"},
-                        {"active", true}};
-  body["remembered"] = std::holds_alternative<bool>(remembered);
-  spdlog::info("built-in path {} activated", s.builtin.id);
+  trajectory["active"] = true;
+  body["trajectory"] = std::move(trajectory);
+  body["remembered"] = stored;
   return json_response(200, body);
 }
 
@@ -209,34 +217,22 @@ http::Response post_activate(State& s, const http::Request& r, const PathParams&
     return http::json_error(400, "unknown_field",
                             "activate takes no body (the version is a query parameter)");
   }
-  if (p[0] == s.builtin.id && r.query.count("version") == 0) return activate_builtin(s);
+  if (p[0] == s.builtin.id && r.query.count("version") == 0) {
+    // Back to the configured path: the stored active trajectory is forgotten.
+    return follow(
+        s, s.builtin,
+        {{"id", s.builtin.id}, {"version", 0}, {"name", s.builtin.name}, {"source", "builtin"}},
+        [](db::Store& store) { store.clear_active_trajectory(); });
+  }
   auto found = find_trajectory(s, r, p[0]);
   if (auto* error = std::get_if<http::Response>(&found)) return *error;
-  const db::TrajectoryRecord* record = &std::get<db::TrajectoryRecord>(found);
-  const trajectory::ImportResult again = reimport(s, *record);
+  const db::TrajectoryRecord& record = std::get<db::TrajectoryRecord>(found);
+  const trajectory::ImportResult again = reimport(s, record);
   if (!again.ok()) return invalid(again);  // the limits changed since it was stored
-  const runtime::RequestResult result = s.services.runtime->request_path(again.trajectory->path);
-  if (!result.accepted) return refused(result, "trajectory activation");
-  {
-    std::lock_guard<std::mutex> lock(s.active_mutex);
-    s.active = ActiveTrajectory{record->id, record->version, record->name, "store",
-                                again.trajectory->path};
-  }
-  s.services.recorder->set_trajectory_id(record->id);
-  auto remembered = with_store(s, [&](db::Store& store) {
-    store.set_active_trajectory(record->id, record->version);
-    return true;
-  });
-  nlohmann::json body = answer_body(result);
-  body["trajectory"] = record_json(*record);
-  body["trajectory"]["active"] = true;
-  body["remembered"] = std::holds_alternative<bool>(remembered);
-  if (!std::get_if<bool>(&remembered)) {
-    spdlog::error("trajectory {} v{} is followed but the store could not remember it", record->id,
-                  record->version);
-  }
-  spdlog::info("trajectory {} v{} '{}' activated", record->id, record->version, record->name);
-  return json_response(200, body);
+  return follow(
+      s, ActiveTrajectory{record.id, record.version, record.name, "store", again.trajectory->path},
+      record_json(record),
+      [&](db::Store& store) { store.set_active_trajectory(record.id, record.version); });
 }
 
 }  // namespace hitch::app::api
