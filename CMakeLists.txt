@@ -18,6 +18,11 @@ find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Beast and Asio are header-only: Boost::headers, no components
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+include(GNUInstallDirs)
+
+# Where the dashboard bundle is built (web/), served by default by `hitch serve` from the build
+# tree, and read by the browser tests (tests/web/).
+set(HITCH_WEB_DIST ${CMAKE_BINARY_DIR}/web/dist)
 
 # Warnings are attached per target through this interface library (no directory-wide flags).
 add_library(hitch_warnings INTERFACE)
@@ -32,6 +37,7 @@ add_subdirectory(control)
 add_subdirectory(db)
 add_subdirectory(server)
 add_subdirectory(bench)
+add_subdirectory(web)
 
 if(HITCH_BUILD_TESTS)
   enable_testing()

@@ -23,6 +23,7 @@ add_subdirectory(runtime)
 add_subdirectory(trajectory)
 add_subdirectory(db)
 add_subdirectory(http)
+add_subdirectory(web)  # the dashboard in Chromium (Node, playwright-core)
 
 # control/ is pure computation: no sockets, SQLite, CAN, Beast or threads in it (STYLE.md).
 add_test(NAME architecture.control_has_no_io_dependencies

@@ -21,6 +21,7 @@ add_library(hitch_app_lib STATIC
   bench_report.cpp
   cli.cpp
   config_document.cpp
+  dashboard_dir.cpp
   csv_writer.cpp
   live_stream.cpp
   run_recorder.cpp
@@ -40,7 +41,14 @@ target_link_libraries(hitch_app_lib PUBLIC hitch::control nlohmann_json::nlohman
                                            Threads::Threads hitch::runtime hitch::vehicle hitch::db hitch::http
                                            hitch::trajectory
                                     PRIVATE hitch::warnings tomlplusplus::tomlplusplus spdlog::spdlog)
-target_compile_definitions(hitch_app_lib PRIVATE HITCH_VERSION="${PROJECT_VERSION}")
+# Where http.static_dir = "auto" finds the dashboard (dashboard_dir.cpp): the installed bundle,
+# relative to the executable, then this build tree's.
+file(RELATIVE_PATH HITCH_DASHBOARD_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/hitch/web)
+target_compile_definitions(hitch_app_lib PRIVATE HITCH_VERSION="${PROJECT_VERSION}"
+                           HITCH_DASHBOARD_FROM_BIN="${HITCH_DASHBOARD_FROM_BIN}"
+                           HITCH_DASHBOARD_BUILD_DIR="${HITCH_WEB_DIST}")
 
 add_executable(hitch main.cpp)
 target_link_libraries(hitch PRIVATE hitch_app_lib hitch::warnings)
+install(TARGETS hitch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

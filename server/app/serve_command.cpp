@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "dashboard_dir.hpp"
 #include "hitch/runtime/runtime.hpp"
 #include "service.hpp"
 #include "telemetry_log.hpp"
@@ -106,10 +107,14 @@ int run_serve(const ServeArgs& args) {
   spdlog::info("run store {}", (std::filesystem::path(config.data_dir) / "hitch.db").string());
   spdlog::info("API token {} {}", service->token_generated() ? "generated in" : "from",
                service->token_origin());
-  spdlog::info("HTTP API listening on http://{}:{}/api/v1 ({})",
-               config.http_listen.substr(0, config.http_listen.rfind(':')), service->http_port(),
-               config.http.static_dir.empty() ? "no dashboard folder: http.static_dir is empty"
-                                              : "dashboard at / from " + config.http.static_dir);
+  const std::string address = config.http_listen.substr(0, config.http_listen.rfind(':'));
+  spdlog::info("HTTP API listening on http://{}:{}/api/v1", address, service->http_port());
+  if (const DashboardDir& dashboard = service->dashboard(); !dashboard.path.empty()) {
+    spdlog::info("dashboard at http://{}:{}/ from {} ({})", address, service->http_port(),
+                 dashboard.path, dashboard.reason);
+  } else {
+    spdlog::warn("no dashboard: {}; the API alone is served", dashboard.reason);
+  }
   spdlog::info("control runtime on {} at {} Hz, scheduling {}", rt.transport_name(),
                1.0 / config.runtime.loop.period_s, rt.scheduling());
   if (rt.scheduling().rfind("normal:", 0) == 0) {

@@ -885,7 +885,13 @@ std::string describe(const ServeConfig& c) {
   s += ", token from " + token_source(c);
   if (!h.read_token.empty()) s += ", read-only token set";
   if (h.open_reads) s += ", reads open to the network";
-  if (!h.static_dir.empty()) s += ", dashboard from " + h.static_dir;
+  if (h.static_dir.empty()) {
+    s += ", no dashboard";
+  } else if (h.static_dir == "auto") {
+    s += ", the built dashboard";
+  } else {
+    s += ", dashboard from " + h.static_dir;
+  }
   s += ", stream " + num(h.stream_rate_hz) + " Hz";
   s += "; data " + c.data_dir + "; log " + c.log_level + ".";
   return s;

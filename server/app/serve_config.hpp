@@ -40,8 +40,9 @@ struct HttpConfig {
   /// http.open_reads: true: read routes need no token from any address; false: only loopback
   /// clients read without a token.
   bool open_reads = false;
-  /// http.static_dir: folder of the dashboard's static files; empty: none served.
-  std::string static_dir;
+  /// http.static_dir: folder of the dashboard's static files; "auto": the dashboard this build
+  /// produced, if it is there (dashboard_dir.hpp); empty: none served.
+  std::string static_dir = "auto";
   /// http.allowed_origins: origins besides the same origin allowed on POST and WebSocket
   /// upgrades, e.g. "http://tablet.local:8080": lower-case scheme://host[:port], scheme http or
   /// https, no path (exactly as a browser sends the Origin header).

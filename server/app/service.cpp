@@ -9,6 +9,7 @@
 #include "api/api.hpp"
 #include "api/api_token.hpp"
 #include "api/service_metrics.hpp"
+#include "dashboard_dir.hpp"
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/db/store.hpp"
 #include "hitch/db/store_writer.hpp"
@@ -117,6 +118,7 @@ std::optional<ActiveTrajectory> stored_active(const std::filesystem::path& db_fi
 
 struct Service::Parts {
   ServeConfig config;
+  DashboardDir dashboard;
   std::unique_ptr<vio::CanTransport> bus;
   std::unique_ptr<EmbeddedVehicle> embedded;
   std::unique_ptr<ThreadPairRunner> runner;
@@ -140,6 +142,9 @@ Service::Service(const ServeConfig& config_in, const ServiceOptions& options)
   Parts& p = *parts_;
   p.config = config_in;
   ServeConfig& config = p.config;
+  // "auto" becomes the folder it found, so that the run's stored configuration names it too.
+  p.dashboard = resolve_dashboard_dir(config.http.static_dir, dashboard_candidates());
+  config.http.static_dir = p.dashboard.path;
   std::filesystem::create_directories(config.data_dir);
   const std::filesystem::path db_file = std::filesystem::path(config.data_dir) / "hitch.db";
 
@@ -261,6 +266,7 @@ void Service::stop() {
 
 unsigned short Service::http_port() const noexcept { return parts_->server->bound_port(); }
 const std::string& Service::token_origin() const noexcept { return parts_->token.origin; }
+const DashboardDir& Service::dashboard() const noexcept { return parts_->dashboard; }
 bool Service::token_generated() const noexcept { return parts_->token.generated; }
 runtime::Runtime& Service::runtime() noexcept { return *parts_->rt; }
 Api& Service::api() noexcept { return *parts_->api; }

@@ -28,6 +28,7 @@ class StoreWriter;
 namespace hitch::app {
 
 class Api;
+struct DashboardDir;
 
 struct ServiceOptions {
   std::string telemetry_csv;  ///< One CSV row per sample ("": none).
@@ -53,6 +54,8 @@ class Service {
   /// Where the operator token comes from: "configuration" or the token file's path.
   [[nodiscard]] const std::string& token_origin() const noexcept;
   [[nodiscard]] bool token_generated() const noexcept;
+  /// The dashboard folder served at / (http.static_dir resolved, dashboard_dir.hpp).
+  [[nodiscard]] const DashboardDir& dashboard() const noexcept;
   [[nodiscard]] runtime::Runtime& runtime() noexcept;
   [[nodiscard]] Api& api() noexcept;
   /// The run store's writer (tests: its stats, or a quota to simulate a full disk).

@@ -63,3 +63,16 @@ target_link_libraries(test_api_stream PRIVATE hitch_app_lib hitch_http_test_clie
 
 hitch_add_test(test_api_storage test_api_storage.cpp)
 target_link_libraries(test_api_storage PRIVATE hitch_app_lib hitch_http_test_client hitch::db)
+
+hitch_add_test(test_dashboard_dir test_dashboard_dir.cpp)
+target_link_libraries(test_dashboard_dir PRIVATE hitch_app_lib hitch_http_test_client)
+target_compile_definitions(test_dashboard_dir PRIVATE HITCH_WEB_DIST="${HITCH_WEB_DIST}")
+
+# The installed layout: `cmake --install` puts hitch in <prefix>/bin and the dashboard in
+# <prefix>/share/hitch/web, where http.static_dir = "auto" finds it (and not the build tree's).
+if(TARGET hitch_web)
+  add_test(NAME deploy.installed_service_serves_its_dashboard
+           COMMAND sh -c "set -e; p=\"$0/prefix\"; rm -rf \"$p\"; cmake --install \"$1\" --prefix \"$p\" >/dev/null; \"$p/bin/hitch\" serve --http 127.0.0.1:0 --data \"$0/data\" --duration 1 2>\"$0/serve.log\"; grep \"dashboard at http://127.0.0.1:[0-9]*/ from $p/share/hitch/web (http.static_dir = \\\"auto\\\")\" \"$0/serve.log\""
+                   ${CMAKE_CURRENT_BINARY_DIR}/installed ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.installed_service_serves_its_dashboard PROPERTIES TIMEOUT 120)
+endif()

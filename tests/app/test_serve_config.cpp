@@ -128,7 +128,7 @@ TEST(ServeConfigDefaults, AreValidAndMatchTheStructs) {
   EXPECT_TRUE(h.token_file.empty());
   EXPECT_TRUE(h.read_token.empty());
   EXPECT_FALSE(h.open_reads);
-  EXPECT_TRUE(h.static_dir.empty());
+  EXPECT_EQ(h.static_dir, "auto");
   EXPECT_TRUE(h.allowed_origins.empty());
   EXPECT_TRUE(h.allowed_hosts.empty());
   EXPECT_EQ(h.threads, 2);
@@ -769,7 +769,9 @@ TEST(ServeConfigDescribe, SaysWhereTheTokenComesFromAndWhatIsOpen) {
   const std::string plain = hitch::app::describe(c);
   EXPECT_NE(plain.find("token from ./data/api-token"), std::string::npos) << plain;
   EXPECT_EQ(plain.find("reads open"), std::string::npos) << plain;
-  EXPECT_EQ(plain.find("dashboard"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("the built dashboard"), std::string::npos) << plain;  // "auto"
+  c.http.static_dir = "";
+  EXPECT_NE(hitch::app::describe(c).find("no dashboard"), std::string::npos);
   c.http.token_file = "/etc/hitch/api-token";
   c.http.open_reads = true;
   c.http.static_dir = "/usr/share/hitch/web";

@@ -2,7 +2,8 @@
 # against a real `hitch serve` with its embedded virtual vehicle, one ctest test per scenario file.
 #
 # Needs: Node >= 20, /usr/bin/chromium (apt-get install -y chromium), this folder's node_modules
-# (npm --prefix tests/web ci) and the built dashboard, HITCH_WEB_DIST (web/dist). A missing piece
+# (npm --prefix tests/web ci; deploy/install-deps.sh installs all three) and the dashboard built
+# by web/CMakeLists.txt into HITCH_WEB_DIST. A missing piece
 # fails the configuration: a browser test that silently does not run is a defect. Turn the whole
 # suite off explicitly with -DHITCH_WEB_TESTS=OFF.
 #
@@ -16,17 +17,11 @@ endif()
 
 set(_hitch_web_off "or configure with -DHITCH_WEB_TESTS=OFF to leave the browser tests out")
 
-find_program(NODE_EXE node)
-if(NOT NODE_EXE)
-  message(FATAL_ERROR "tests/web: Node.js (node >= 20) was not found; install it (apt-get install -y nodejs), "
-                      "${_hitch_web_off}")
-endif()
-execute_process(COMMAND ${NODE_EXE} --version OUTPUT_VARIABLE _hitch_node_version
-                OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _hitch_node_rc)
-string(REGEX REPLACE "^v" "" _hitch_node_version "${_hitch_node_version}")
-if(NOT _hitch_node_rc EQUAL 0 OR _hitch_node_version VERSION_LESS 20)
-  message(FATAL_ERROR "tests/web: ${NODE_EXE} is version '${_hitch_node_version}'; node >= 20 is needed "
-                      "(node:test, fetch), ${_hitch_web_off}")
+# The dashboard's build (web/CMakeLists.txt) has already found NODE_EXE and checked that it is
+# recent enough (>= 20.19; these tests need >= 20 for node:test and fetch).
+if(NOT TARGET hitch_web)
+  message(FATAL_ERROR "tests/web: the dashboard is not built (HITCH_BUILD_WEB=OFF), so there is nothing "
+                      "to test in a browser; ${_hitch_web_off}")
 endif()
 
 set(HITCH_CHROMIUM /usr/bin/chromium CACHE FILEPATH "The Chromium the browser tests drive")
@@ -40,10 +35,6 @@ if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/playwright-core/package.j
                       "run `npm --prefix ${CMAKE_CURRENT_SOURCE_DIR} ci`, ${_hitch_web_off}")
 endif()
 
-if(NOT DEFINED HITCH_WEB_DIST OR HITCH_WEB_DIST STREQUAL "")
-  message(FATAL_ERROR "tests/web: HITCH_WEB_DIST (the built dashboard folder, web/dist) is not defined, "
-                      "${_hitch_web_off}")
-endif()
 if(NOT TARGET hitch)
   message(FATAL_ERROR "tests/web: the hitch executable target is not defined before tests/web")
 endif()
@@ -51,7 +42,7 @@ endif()
 set(_hitch_web_shots ${CMAKE_CURRENT_BINARY_DIR}/screenshots)
 file(MAKE_DIRECTORY ${_hitch_web_shots})
 
-foreach(_scenario live control trajectories history reconnect)
+foreach(_scenario live control trajectories history reconnect faults network)
   add_test(NAME web.${_scenario}
            COMMAND ${NODE_EXE} --test --test-reporter=tap
                    ${CMAKE_CURRENT_SOURCE_DIR}/${_scenario}.test.mjs

@@ -142,4 +142,33 @@ scenario('live view: map, plots, status and Table I follow the live stream', asy
   }
 
   await s.shot('live');
+
+  // Touch targets (a tablet, gloves): every visible control at least 44 CSS px tall and wide
+  // (WCAG 2.5.5); the theme aims at 48.
+  const small = await page.evaluate(() =>
+    [...document.querySelectorAll('button, select, input, a.button, [role="tab"]')]
+      .filter((e) => e.offsetParent !== null)
+      .map((e) => ({ id: e.id || e.textContent.trim().slice(0, 20), ...e.getBoundingClientRect().toJSON() }))
+      .filter((r) => r.height < 44 || r.width < 44),
+  );
+  assert.deepEqual(small, [], 'controls smaller than 44 x 44 px');
+
+  // What the live view costs the browser's main thread (reported, not asserted: a benchmark on
+  // a shared machine), as is and with the CPU throttled 4x, a stand-in for a modest tablet.
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable');
+  const busy = async (seconds) => {
+    const metric = async () => (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'TaskDuration').value;
+    const t0 = await metric();
+    await sleep(seconds * 1000);
+    return (await metric()) - t0;
+  };
+  const plain = await busy(5);
+  await cdp.send('Emulation.setCPUThrottlingRate', { rate: 4 });
+  const throttled = await busy(5);
+  await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
+  s.note(
+    `main thread busy ${((plain / 5) * 100).toFixed(1)} % of the time with the live view; ` +
+      `${((throttled / 5) * 100).toFixed(1)} % with the CPU throttled 4x`,
+  );
 });

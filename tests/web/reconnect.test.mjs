@@ -41,6 +41,11 @@ scenario('reconnect: disconnected banner while the server is down, live again wh
   // The last values stay on screen, and nothing arrives while the server is down.
   const lastX = await numAttr(page, '#map', 'data-tractor-x');
   assert.ok(Number.isFinite(lastX), 'the last tractor position stays on the map');
+  // The supervisor state is shown as the last one known, not as a current green "engaged".
+  assert.equal(await attr(page, '#status-state', 'data-stale'), 'true');
+  assert.equal((await page.locator('#status-state').textContent()).trim(), 'engaged (last known)');
+  const staleColor = await page.locator('#status-state').evaluate((e) => getComputedStyle(e).color);
+  assert.notEqual(staleColor, 'rgb(10, 107, 34)', 'the last known state is not shown in the engaged green');
   await sleep(3000);
   assert.equal(await numAttr(page, '#map', 'data-messages'), mDown, 'no message while the server is down');
   assert.equal(await page.locator('#disconnected-banner').isVisible(), true);
@@ -62,4 +67,7 @@ scenario('reconnect: disconnected banner while the server is down, live again wh
   const after = await api.waitEngaged();
   assert.ok(after.run && after.run.id > runBefore, `a new run after the restart: ${JSON.stringify(after.run)}`);
   await waitFor('#status-state = engaged', async () => (await page.locator('#status-state').textContent()).trim() === 'engaged');
+  assert.equal(await attr(page, '#status-state', 'data-stale'), 'false');
+  const liveColor = await page.locator('#status-state').evaluate((e) => getComputedStyle(e).color);
+  assert.equal(liveColor, 'rgb(10, 107, 34)', 'engaged and connected: green again');
 });

@@ -4,7 +4,9 @@
 //
 // Environment (set by tests/web/CMakeLists.txt, or by hand):
 //   HITCH_EXE             the hitch executable (required)
-//   HITCH_WEB_DIST        the built dashboard, web/dist (required; served as http.static_dir)
+//   HITCH_WEB_DIST        the built dashboard, <build>/web/dist (required). The configuration
+//                         leaves http.static_dir at its default, "auto", and start() checks
+//                         that the service found exactly this folder.
 //   HITCH_SCREENSHOT_DIR  where the screenshots go (default: <tmp>/hitch-web-screenshots; never
 //                         inside the source tree)
 //   HITCH_CHROMIUM        the browser (default /usr/bin/chromium, see ../shared/NOTES.md)
@@ -16,6 +18,7 @@
 // screenshot and prints the server's log tail and the browser's messages).
 
 import { spawn } from 'node:child_process';
+import dgram from 'node:dgram';
 import { once } from 'node:events';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -63,7 +66,7 @@ function webDist() {
   if (!fs.existsSync(path.join(dist, 'index.html'))) {
     throw new Error(
       `HITCH_WEB_DIST=${dist} holds no index.html: build the dashboard first ` +
-        '(npm --prefix web ci && npm --prefix web run build)',
+        '(cmake --build <build> --target hitch_web)',
     );
   }
   return dist;
@@ -122,8 +125,14 @@ export async function waitFor(what, fn, { timeoutMs = 10000, intervalMs = 200 } 
  * same configuration, and (after the first start) the same port.
  */
 export class HitchServer {
-  constructor({ workDir }) {
+  /** transport: null for the embedded virtual vehicle, or a udp:// URI to a VehicleProcess
+   *  (then guidance.engage_at_start is set: with a real bus it defaults to false). */
+  /** host: the address to listen on (127.0.0.1, or a non-loopback one: a client "from the
+   *  network", for whom reads need the token). */
+  constructor({ workDir, transport = null, host = '127.0.0.1' }) {
     this.exe = hitchExe();
+    this.transport = transport;
+    this.host = host;
     this.dist = webDist();
     this.dataDir = path.join(workDir, 'data');
     this.configPath = path.join(workDir, 'hitch.toml');
@@ -144,8 +153,8 @@ export class HitchServer {
         '# about (the runtime tests cover the watchdog). 1 s keeps a real stall detectable.',
         'watchdog_timeout_s = 1.0',
         '',
+        ...(transport ? ['[guidance]', 'engage_at_start = true', ''] : []),
         '[http]',
-        `static_dir = ${JSON.stringify(this.dist)}`,
         `token = ${JSON.stringify(TOKEN)}`,
         '',
       ].join('\n'),
@@ -153,7 +162,7 @@ export class HitchServer {
   }
 
   get base() {
-    return `http://127.0.0.1:${this.port}`;
+    return `http://${this.host}:${this.port}`;
   }
 
   log(line) {
@@ -168,7 +177,8 @@ export class HitchServer {
   async start({ timeoutMs = 30000 } = {}) {
     if (this.proc) throw new Error('hitch serve is already running');
     this.starts += 1;
-    const args = ['serve', '--http', `127.0.0.1:${this.port}`, '--data', this.dataDir, '--config', this.configPath];
+    const args = ['serve', '--http', `${this.host}:${this.port}`, '--data', this.dataDir, '--config', this.configPath];
+    if (this.transport) args.push('--transport', this.transport);
     this.log(`--- start ${this.starts}: ${this.exe} ${args.join(' ')}`);
     const proc = spawn(this.exe, args, { stdio: ['ignore', 'pipe', 'pipe'] });
     this.proc = proc;
@@ -187,8 +197,12 @@ export class HitchServer {
           const line = buffered.slice(0, nl);
           buffered = buffered.slice(nl + 1);
           this.log(line);
-          const m = /HTTP API listening on http:\/\/127\.0\.0\.1:(\d+)\/api\/v1/.exec(line);
-          if (m) resolve(Number(m[1]));
+          // http.static_dir = "auto" must have found the bundle under test, and nothing else.
+          const m = /dashboard at http:\/\/([^/]+):(\d+)\/ from (.+?) \(/.exec(line);
+          if (m && m[1] === this.host && path.resolve(m[3]) === this.dist) resolve(Number(m[2]));
+          else if (m || /no dashboard/.test(line)) {
+            reject(new Error(`hitch serve did not find the dashboard in ${this.dist}: ${line}`));
+          }
         }
       };
       proc.stderr.on('data', onData);
@@ -246,8 +260,81 @@ export class HitchServer {
   }
 }
 
+/** This machine's first non-loopback IPv4 address: a browser that connects to it is a client
+ *  from the network for the service (not loopback), as a tablet on the vehicle's Wi-Fi is. */
+export function networkAddress() {
+  for (const addresses of Object.values(os.networkInterfaces())) {
+    for (const a of addresses || []) if (a.family === 'IPv4' && !a.internal) return a.address;
+  }
+  throw new Error('this machine has no non-loopback IPv4 address: the network scenario needs one (os.networkInterfaces())');
+}
+
+/** A UDP port that was free a moment ago (bound to 0, then released). */
+async function freeUdpPort() {
+  const socket = dgram.createSocket('udp4');
+  await new Promise((resolve, reject) => {
+    socket.once('error', reject);
+    socket.bind(0, '127.0.0.1', resolve);
+  });
+  const { port } = socket.address();
+  await new Promise((resolve) => socket.close(resolve));
+  return port;
+}
+
+/**
+ * `hitch vehicle`: the virtual vehicle as a CAN node in its own process, over cannelloni UDP to
+ * `hitch serve --transport udp://...` (as on the bench). Unlike the embedded one it can be
+ * disturbed from outside: SIGUSR1 toggles the operator lockout, SIGKILL is a dead link.
+ */
+export class VehicleProcess {
+  static async pair(workDir) {
+    const vehiclePort = await freeUdpPort();
+    let servePort = await freeUdpPort();
+    while (servePort === vehiclePort) servePort = await freeUdpPort();
+    const v = new VehicleProcess(workDir, `udp://127.0.0.1:${servePort}?local=127.0.0.1:${vehiclePort}`);
+    v.serveTransport = `udp://127.0.0.1:${vehiclePort}?local=127.0.0.1:${servePort}`;
+    return v;
+  }
+
+  constructor(workDir, transport) {
+    this.exe = hitchExe();
+    this.args = ['vehicle', '--transport', transport, '--scenario', 'wet-grass', '--seed', '1'];
+    this.logPath = path.join(workDir, 'hitch-vehicle.log');
+    this.proc = null;
+  }
+
+  start() {
+    if (this.proc) throw new Error('hitch vehicle is already running');
+    fs.appendFileSync(this.logPath, `--- ${this.exe} ${this.args.join(' ')}\n`);
+    const out = fs.openSync(this.logPath, 'a');
+    const proc = spawn(this.exe, this.args, { stdio: ['ignore', out, out] });
+    fs.closeSync(out);
+    this.proc = proc;
+    this.exited = once(proc, 'exit').then(([code, signal]) => {
+      if (this.proc === proc) this.proc = null;
+      return { code, signal };
+    });
+    return this;
+  }
+
+  signal(name) {
+    if (!this.proc) throw new Error(`hitch vehicle is not running (${name})`);
+    this.proc.kill(name);
+  }
+
+  async kill() {
+    if (!this.proc) return;
+    this.proc.kill('SIGKILL');
+    await this.exited;
+  }
+
+  tail(n = 20) {
+    return fs.readFileSync(this.logPath, 'utf8').split('\n').slice(-n).join('\n');
+  }
+}
+
 // ------------------------------------------------------------------------------------------
-// The API, from Node (undici's fetch: no Origin header, Host 127.0.0.1:PORT)
+// The API, from Node (undici's fetch: no Origin header, Host HOST:PORT)
 
 export class Api {
   constructor(server) {
@@ -344,6 +431,7 @@ export class Browser {
     this.errors = []; // {kind, text, url}
     this.messages = []; // every console message, for the failure report
     this.tolerated = []; // [{label, match(error) -> bool, hits}]
+    this.requests = []; // every URL the page asked for
   }
 
   watch(page) {
@@ -359,6 +447,20 @@ export class Browser {
       this.errors.push(entry);
     });
     page.on('crash', () => this.errors.push({ kind: 'crash', text: 'the page crashed', url: '' }));
+    // Every request the page makes (documents, assets, fetches, the WebSocket), to check that
+    // nothing leaves the vehicle: the dashboard must work with no internet (no CDN, no fonts).
+    page.on('request', (request) => this.requests.push(request.url()));
+    page.on('websocket', (ws) => this.requests.push(ws.url()));
+  }
+
+  /** The requests that went anywhere but `base` (http://host:port) or stayed in the page. */
+  foreignRequests(base) {
+    const origin = new URL(base);
+    return this.requests.filter((u) => {
+      const url = new URL(u);
+      if (['data:', 'blob:', 'about:'].includes(url.protocol)) return false;
+      return url.host !== origin.host || !['http:', 'ws:'].includes(url.protocol);
+    });
   }
 
   /** Tolerates the browser's errors for which match(error) is true, from now on. */
@@ -458,8 +560,11 @@ export async function openDashboard(page, server) {
  * test(name) with a session {server, api, browser, page, workDir, shots, note()}:
  *   the server is started and engaged, the dashboard is open and connected (unless
  *   options.open === false), and at the end no unexpected browser error may have been reported.
+ *   options.vehicle === 'udp': the vehicle is a VehicleProcess (session.vehicle) instead of
+ *   the embedded one. options.network: the service listens on networkAddress(), and the
+ *   browser reaches it there (then the page has no token yet: open it in the body).
  */
-export function scenario(name, body, { timeoutMs = 240000, open = true } = {}) {
+export function scenario(name, body, { timeoutMs = 240000, open = true, vehicle = 'embedded', network = false } = {}) {
   test(name, { timeout: timeoutMs }, async (t) => {
     const started = Date.now();
     hitchExe(); // the environment first: a missing variable is reported before anything starts
@@ -479,7 +584,12 @@ export function scenario(name, body, { timeoutMs = 240000, open = true } = {}) {
       // The browser first: its start-up is the heaviest load these tests put next to the loop.
       s.browser = await Browser.launch();
       s.page = s.browser.page;
-      s.server = new HitchServer({ workDir });
+      if (vehicle === 'udp') s.vehicle = (await VehicleProcess.pair(workDir)).start();
+      s.server = new HitchServer({
+        workDir,
+        transport: s.vehicle ? s.vehicle.serveTransport : null,
+        host: network ? networkAddress() : '127.0.0.1',
+      });
       await s.server.start();
       s.api = new Api(s.server);
       await s.api.waitEngaged();
@@ -494,6 +604,9 @@ export function scenario(name, body, { timeoutMs = 240000, open = true } = {}) {
       // Not a failure in itself (the body's asserts decide), but worth seeing in the output.
       const trouble = s.server.lines.filter((l) => /SAFE STATE|watchdog tripped| error /.test(l));
       for (const line of trouble) s.note(`hitch serve logged: ${line}`);
+      const foreign = s.browser.foreignRequests(s.server.base);
+      if (foreign.length) throw new Error(`the page asked beyond hitch (it must work offline):\n  ${foreign.join('\n  ')}`);
+      s.note(`${s.browser.requests.length} requests, all to ${s.server.base}`);
       const unexpected = s.browser.unexpectedErrors();
       for (const rule of s.browser.tolerated) if (rule.hits) s.note(`tolerated ${rule.hits} x ${rule.label}`);
       if (unexpected.length) {
@@ -516,6 +629,7 @@ export function scenario(name, body, { timeoutMs = 240000, open = true } = {}) {
           for (const m of s.browser.messages.slice(-30)) diag(`browser [${m.kind}] ${m.text} ${m.url}`);
         }
         if (s.server) diag(`hitch serve log (${s.server.logPath}):\n${s.server.tail(60)}`);
+        if (s.vehicle) diag(`hitch vehicle log (${s.vehicle.logPath}):\n${s.vehicle.tail()}`);
       }
       if (s.browser) await s.browser.close().catch((e) => t.diagnostic(`closing the browser: ${e.message}`));
       if (s.server) {
@@ -526,6 +640,7 @@ export function scenario(name, body, { timeoutMs = 240000, open = true } = {}) {
           if (!failed) throw e; // a service that does not stop cleanly is a failure too
         }
       }
+      if (s.vehicle) await s.vehicle.kill();
       if (!failed && process.env.HITCH_WEB_KEEP !== '1') fs.rmSync(workDir, { recursive: true, force: true });
       else t.diagnostic(`kept ${workDir}`);
       t.diagnostic(`scenario took ${((Date.now() - started) / 1000).toFixed(1)} s`);

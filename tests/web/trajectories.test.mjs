@@ -78,6 +78,12 @@ scenario('trajectories: invalid upload changes nothing; a valid one previews, st
   assert.equal(bad.valid, 'false', `#trajectory-result: ${bad.text}`);
   for (const p of problems) assert.ok(bad.text.includes(p.message), `#trajectory-result lacks the problem "${p.message}":\n${bad.text}`);
   s.note(`invalid upload shown: ${bad.text.replace(/\s+/g, ' ')}`);
+  // The count in words: "1 problem", "2 problems".
+  const count = problems.length + (expected.json.error.omitted_problems || 0);
+  assert.ok(bad.text.includes(`rejected (${count} ${count === 1 ? 'problem' : 'problems'})`), bad.text);
+  // A CSV carries no name: the field is editable, filled with the file name.
+  assert.equal(await page.inputValue('#trajectory-name'), 'hairpin.csv');
+  assert.equal(await page.locator('#trajectory-name').evaluate((e) => e.readOnly), false);
   assert.equal(await page.locator('#trajectory-store').isDisabled(), true, 'an invalid upload cannot be stored');
   assert.equal(await numAttr(page, '#trajectory-preview', 'data-points'), 0, 'nothing previewed for an invalid upload');
   assert.deepEqual(await trajectoryState(api), initial, 'an invalid upload changed something');
@@ -122,6 +128,11 @@ scenario('trajectories: invalid upload changes nothing; a valid one previews, st
   assert.ok(previewPoints > 10, `#trajectory-preview[data-points] = ${previewPoints}`);
   assert.equal(previewPoints, dry.json.preview_m.length, '#trajectory-preview[data-points] vs the API preview');
   s.note(`valid upload previewed: ${previewPoints} points; ${good.text.replace(/\s+/g, ' ')}`);
+  // The file names itself ("name": "headland loop"), and that name is the one stored: the field
+  // shows it, read-only, and says why (the API keeps a file's own name over the name parameter).
+  assert.equal(await page.inputValue('#trajectory-name'), LOOP.name);
+  assert.equal(await page.locator('#trajectory-name').evaluate((e) => e.readOnly), true);
+  assert.equal((await page.locator('#trajectory-name-note').textContent()).trim(), 'named in the file');
   assert.equal((await api.trajectories()).length, initial.list.length, 'the preview must not store');
 
   // ---- Store it.

@@ -26,6 +26,8 @@ export class StatusView {
     this.statusFaults = [];
     this.tripFaults = [];
     this.state = '';
+    this.stale = true;
+    this.authNeeded = false;
     this.dropped = 0;
     setInterval(() => this.renderConnection(), 250);
     this.renderConnection();
@@ -41,6 +43,7 @@ export class StatusView {
     const connected = state === 'connected';
     if (this.connection.dataset.state !== state) this.connection.dataset.state = state;
     text('connection-text', connected ? 'Connected' : 'Disconnected');
+    this.setStale(!connected);
     if (connected) {
       if (!this.disconnected.hidden) this.disconnected.hidden = true;
       return;
@@ -48,7 +51,9 @@ export class StatusView {
     if (this.disconnected.hidden) this.disconnected.hidden = false;
     const wait = Math.max(0, (retryAt - Date.now()) / 1000);
     let detail;
-    if (reason === 'connecting') detail = 'connecting to the vehicle…';
+    // A 401 means the vehicle is reachable: say that, not "cannot reach" (the token banner says what to do).
+    if (this.authNeeded) detail = 'the vehicle answers, but not to this device without a token';
+    else if (reason === 'connecting') detail = 'connecting to the vehicle…';
     else if (wait > 0.05) detail = `${reason}; retrying in ${wait.toFixed(1)} s (attempt ${attempt + 1})`;
     else detail = `${reason}; retrying now…`;
     text('disconnected-detail', detail);
@@ -56,8 +61,10 @@ export class StatusView {
 
   /** 401 on a read: this address needs a token to read. */
   setAuthNeeded(needed) {
+    this.authNeeded = needed;
     if (this.authBanner.hidden === !needed) return;
     this.authBanner.hidden = !needed;
+    this.renderConnection();
   }
 
   onStatus(s) {
@@ -109,6 +116,8 @@ export class StatusView {
 
   onTelemetry(msg) {
     this.telemetryFaults = Array.isArray(msg.faults) ? msg.faults : [];
+    // The same message that says "safe_state" says what tripped it (not the next 2 s poll).
+    if (Array.isArray(msg.trip_faults)) this.tripFaults = msg.trip_faults;
     this.telemetryAtMs = Date.now();
     text('status-mode', msg.mode || '–');
     this.setState(msg.state || '–');
@@ -125,10 +134,23 @@ export class StatusView {
   }
 
   setState(state) {
-    text('status-state', state);
-    const e = $('status-state');
-    if (e.dataset.state !== state) e.dataset.state = state;
     this.state = state;
+    this.renderState();
+  }
+
+  /** Without the live stream the supervisor state shown is only the last one known: it must
+   *  not keep saying "engaged" in green while nobody knows (the vehicle may be in its safe state). */
+  setStale(stale) {
+    if (this.stale === stale) return;
+    this.stale = stale;
+    this.renderState();
+  }
+
+  renderState() {
+    const e = $('status-state');
+    text('status-state', this.stale && this.state ? `${this.state} (last known)` : this.state || '–');
+    if (e.dataset.state !== this.state) e.dataset.state = this.state;
+    if (e.dataset.stale !== String(this.stale)) e.dataset.stale = String(this.stale);
   }
 
   renderFaults() {

@@ -1,8 +1,13 @@
 // Trajectories: pick or drop a file (.json, .csv, .geojson; Content-Type from the extension),
-// validate it WITHOUT storing (POST /api/v1/trajectories?dry_run=true&name=<file name>) and
+// validate it WITHOUT storing (POST /api/v1/trajectories?dry_run=true, no name) and
 // preview it on #trajectory-preview over the active path, with the result or every problem's
 // message (422); then "Store" (POST without dry_run), the stored versions (GET
 // /api/v1/trajectories) and "Activate" (POST .../activate?version=N, refused while engaged).
+//
+// The name: a JSON or GeoJSON file may carry its own ("name" member), and the API keeps it over
+// the name parameter (docs/trajectories.md). So the dry run goes without a name: when its answer
+// names the trajectory, the name field shows that name, read-only, saying why; otherwise (CSV,
+// or a file without a name) the field is editable, filled with the file name.
 
 import { api, describeError } from './api.js';
 import { boxValid, drawGrid, drawScaleBar, extendBox, fitView, haloText, niceLength, polyline, prepareCanvas } from './canvas.js';
@@ -16,6 +21,11 @@ const MAX_BYTES = 4 * 1024 * 1024;
 function contentTypeOf(fileName) {
   const m = /\.([a-z0-9]+)$/i.exec(fileName || '');
   return m ? TYPES[m[1].toLowerCase()] || null : null;
+}
+
+/** "1 problem", "3 problems". */
+function plural(n, noun) {
+  return `${n} ${noun}${n === 1 ? '' : 's'}`;
 }
 
 function el(tag, text, attrs) {
@@ -38,6 +48,7 @@ export class Trajectories {
     this.preview = $('trajectory-preview');
     this.store = $('trajectory-store');
     this.nameInput = $('trajectory-name');
+    this.nameNote = $('trajectory-name-note');
     this.message = $('trajectory-message');
     this.listBody = $('trajectory-list');
     this.listKey = '';
@@ -85,6 +96,14 @@ export class Trajectories {
     }
   }
 
+  /** The name field: editable (the name parameter is used) or fixed by the file itself. */
+  setName(name, fromFile) {
+    this.nameInput.value = name;
+    this.nameInput.readOnly = fromFile;
+    this.nameInput.dataset.fromFile = String(fromFile);
+    this.nameNote.textContent = fromFile ? 'named in the file' : '';
+  }
+
   setMessage(ok, text) {
     this.message.textContent = text;
     this.message.dataset.ok = String(ok);
@@ -104,14 +123,17 @@ export class Trajectories {
       return;
     }
     const text = await file.text();
-    this.nameInput.value = file.name;
+    this.setName(file.name, false);
     this.setResult(false, [`${file.name}: validating…`]);
     delete this.result.dataset.valid;
-    const answer = await api.uploadTrajectory(text, contentType, file.name, true);
+    const answer = await api.uploadTrajectory(text, contentType, undefined, true);
     if (answer.ok && answer.data) {
       const g = answer.data.geometry || {};
       const preview = Array.isArray(answer.data.preview_m) ? answer.data.preview_m : [];
-      this.candidate = { text, contentType, preview, fileName: file.name };
+      // Without a name parameter the API says "unnamed" unless the file names itself.
+      const ownName = typeof g.name === 'string' && g.name !== 'unnamed' ? g.name : null;
+      if (ownName) this.setName(ownName, true);
+      this.candidate = { text, contentType, preview, fileName: file.name, ownName };
       const facts = [
         Number.isFinite(g.length_m) ? `${g.length_m.toFixed(1)} m long` : null,
         g.closed === undefined ? null : g.closed ? 'closed' : 'open',
@@ -124,8 +146,9 @@ export class Trajectories {
     } else if (answer.status === 422 && answer.error) {
       const problems = Array.isArray(answer.error.problems) ? answer.error.problems : [];
       const lines = problems.map((p) => (p.line && !/\bline\b/.test(p.message) ? `line ${p.line}: ${p.message}` : p.message));
-      if (answer.error.omitted_problems > 0) lines.push(`… and ${answer.error.omitted_problems} more problems`);
-      this.setResult(false, [`${file.name}: rejected (${problems.length + (answer.error.omitted_problems || 0)} problems)`, ...lines]);
+      const omitted = answer.error.omitted_problems || 0;
+      if (omitted > 0) lines.push(`… and ${plural(omitted, 'more problem')}`);
+      this.setResult(false, [`${file.name}: rejected (${plural(problems.length + omitted, 'problem')})`, ...lines]);
     } else {
       this.setResult(false, [`${file.name}: ${describeError(answer)}`]);
     }
@@ -136,7 +159,7 @@ export class Trajectories {
     const c = this.candidate;
     if (!c || c.stored) return;
     this.store.disabled = true;
-    const name = this.nameInput.value.trim() || c.fileName;
+    const name = c.ownName || this.nameInput.value.trim() || c.fileName;
     const answer = await api.uploadTrajectory(c.text, c.contentType, name, false);
     if (answer.ok && answer.data && answer.data.trajectory) {
       const t = answer.data.trajectory;
