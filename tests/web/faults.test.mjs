@@ -8,7 +8,7 @@
 //  2. A dead link (SIGKILL to the vehicle): the sensor-age faults appear on the banner.
 
 import assert from 'node:assert/strict';
-import { attr, scenario, waitFor } from './support.mjs';
+import { assertContrast, attr, scenario, waitFor } from './support.mjs';
 
 const text = async (page, selector) => (await page.locator(selector).textContent()).trim();
 
@@ -35,6 +35,7 @@ scenario(
     assert.equal(tripped.supervisor.state, 'safe_state');
     assert.ok(tripped.faults.includes('operator_lockout'), `status faults: ${JSON.stringify(tripped.faults)}`);
     assert.ok(tripped.supervisor.trip_faults.includes('operator_lockout'));
+    await assertContrast(s, page, 'fault and safe-state banners');
     await s.shot('fault-banner');
 
     vehicle.signal('SIGUSR1'); // released

@@ -3,7 +3,7 @@
 // Table I of the current run follow the API.
 
 import assert from 'node:assert/strict';
-import { attr, cellNumber, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
+import { assertContrast, attr, cellNumber, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
 
 /**
  * In the page, beside the dashboard: a raw WebSocket on the API's stream. For each of `count`
@@ -152,6 +152,17 @@ scenario('live view: map, plots, status and Table I follow the live stream', asy
       .filter((r) => r.height < 44 || r.width < 44),
   );
   assert.deepEqual(small, [], 'controls smaller than 44 x 44 px');
+
+  // Sunlight: every visible text at 7:1 or more against its background (WCAG AAA).
+  await assertContrast(s, page, 'live view');
+
+  // A portrait tablet (768 x 1024): one column, nothing wider than the screen.
+  await page.setViewportSize({ width: 768, height: 1024 });
+  await sleep(500);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 0, `the page is ${overflow} px wider than a portrait tablet`);
+  await s.shot('live-portrait');
+  await page.setViewportSize({ width: 1280, height: 800 });
 
   // What the live view costs the browser's main thread (reported, not asserted: a benchmark on
   // a shared machine), as is and with the CPU throttled 4x, a stand-in for a modest tablet.

@@ -3,7 +3,7 @@
 // data folder: the banner goes and live data flows again within ~15 s, by itself.
 
 import assert from 'node:assert/strict';
-import { attr, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
+import { assertContrast, attr, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
 
 scenario('reconnect: disconnected banner while the server is down, live again when it returns', async (s) => {
   const { page, api, server, browser } = s;
@@ -45,10 +45,11 @@ scenario('reconnect: disconnected banner while the server is down, live again wh
   assert.equal(await attr(page, '#status-state', 'data-stale'), 'true');
   assert.equal((await page.locator('#status-state').textContent()).trim(), 'engaged (last known)');
   const staleColor = await page.locator('#status-state').evaluate((e) => getComputedStyle(e).color);
-  assert.notEqual(staleColor, 'rgb(10, 107, 34)', 'the last known state is not shown in the engaged green');
+  assert.notEqual(staleColor, 'rgb(7, 86, 27)', 'the last known state is not shown in the engaged green');
   await sleep(3000);
   assert.equal(await numAttr(page, '#map', 'data-messages'), mDown, 'no message while the server is down');
   assert.equal(await page.locator('#disconnected-banner').isVisible(), true);
+  await assertContrast(s, page, 'disconnected');
   await s.shot('reconnect-disconnected');
 
   // ---- Restart it: same port, same data folder.
@@ -69,5 +70,5 @@ scenario('reconnect: disconnected banner while the server is down, live again wh
   await waitFor('#status-state = engaged', async () => (await page.locator('#status-state').textContent()).trim() === 'engaged');
   assert.equal(await attr(page, '#status-state', 'data-stale'), 'false');
   const liveColor = await page.locator('#status-state').evaluate((e) => getComputedStyle(e).color);
-  assert.equal(liveColor, 'rgb(10, 107, 34)', 'engaged and connected: green again');
+  assert.equal(liveColor, 'rgb(7, 86, 27)', 'engaged and connected: green again');
 });

@@ -17,6 +17,7 @@
 // then checks that the browser reported no error and cleans everything up (on failure it saves a
 // screenshot and prints the server's log tail and the browser's messages).
 
+import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import dgram from 'node:dgram';
 import { once } from 'node:events';
@@ -514,6 +515,44 @@ export async function screenshot(page, name, options = {}) {
   );
   await page.screenshot({ path: file, fullPage: true, ...options });
   return file;
+}
+
+/**
+ * Sunlight: the text contrast against its background (WCAG 2: relative luminance of sRGB,
+ * (L1 + 0.05) / (L2 + 0.05)) of every visible element with text of its own must be at least
+ * 7:1 (AAA). The plots' canvas text is drawn in the theme's ink (theme.js), not in the DOM.
+ */
+export async function assertContrast(s, page, where) {
+  const contrast = await page.evaluate(() => {
+    const rgba = (c) => (c.match(/[\d.]+/g) || []).map(Number);
+    const lum = ([r, g, b]) => {
+      const f = (v) => {
+        const x = v / 255;
+        return x <= 0.03928 ? x / 12.92 : ((x + 0.055) / 1.055) ** 2.4;
+      };
+      return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(b);
+    };
+    const background = (e) => {
+      for (let n = e; n; n = n.parentElement) {
+        const c = rgba(getComputedStyle(n).backgroundColor);
+        if (c.length >= 3 && (c.length === 3 || c[3] > 0.5)) return c;
+      }
+      return [255, 255, 255];
+    };
+    let worst = { ratio: Infinity };
+    for (const e of document.querySelectorAll('body *')) {
+      if (e.offsetParent === null || getComputedStyle(e).visibility === 'hidden') continue;
+      const own = [...e.childNodes].some((n) => n.nodeType === Node.TEXT_NODE && n.textContent.trim());
+      if (!own) continue;
+      const fg = lum(rgba(getComputedStyle(e).color));
+      const bg = lum(background(e));
+      const ratio = (Math.max(fg, bg) + 0.05) / (Math.min(fg, bg) + 0.05);
+      if (ratio < worst.ratio) worst = { ratio, id: e.id || e.className || e.tagName, text: e.textContent.trim().slice(0, 40) };
+    }
+    return worst;
+  });
+  s.note(`${where}: lowest text contrast ${contrast.ratio.toFixed(1)}:1 (${contrast.id}: "${contrast.text}")`);
+  assert.ok(contrast.ratio >= 7, `${where}: text contrast below 7:1 (WCAG AAA): ${JSON.stringify(contrast)}`);
 }
 
 // DOM helpers (the page's contract is ids and data-* attributes).
