@@ -83,10 +83,38 @@ scenario('live view: map, plots, status and Table I follow the live stream', asy
   const horizon = await numAttr(page, '#map', 'data-horizon-points');
   assert.ok(horizon > 1, `#map[data-horizon-points] = ${horizon}, expected > 1`);
 
-  // Follow / whole field.
+  // Follow (centred on the tractor, zoomable) / whole field (every point of the path in view).
+  const mapView = async () => ({
+    cx: await numAttr(page, '#map', 'data-view-center-x'),
+    cy: await numAttr(page, '#map', 'data-view-center-y'),
+    widthM: await numAttr(page, '#map', 'data-view-width-m'),
+    x: await numAttr(page, '#map', 'data-tractor-x'),
+    y: await numAttr(page, '#map', 'data-tractor-y'),
+  });
   assert.equal(await attr(page, '#map-follow', 'aria-pressed'), 'true');
+  const followed = await mapView();
+  // The view is drawn at the next animation frame after a message: within a sample's travel.
+  assert.ok(Math.hypot(followed.cx - followed.x, followed.cy - followed.y) < 0.5, `follow: ${JSON.stringify(followed)}`);
+  await page.click('#map-zoom-out');
+  const zoomedOut = await waitFor('a wider view after zoom out', async () => {
+    const v = await mapView();
+    return v.widthM > followed.widthM * 1.2 ? v : false;
+  });
+  await page.click('#map-zoom-in');
+  await waitFor('the view back after zoom in', async () => Math.abs((await mapView()).widthM - followed.widthM) < 0.01 * followed.widthM);
   await page.click('#map-follow');
   assert.equal(await attr(page, '#map-follow', 'aria-pressed'), 'false');
+  const field = await waitFor('the whole field in view', async () => {
+    const v = await mapView();
+    return v.widthM > zoomedOut.widthM ? v : false;
+  });
+  const xs = active.preview_m.map((p) => p[0]);
+  const ys = active.preview_m.map((p) => p[1]);
+  const [minX, maxX, minY, maxY] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
+  assert.ok(field.widthM >= maxX - minX, `whole field ${field.widthM} m wide < the path's ${maxX - minX} m`);
+  assert.ok(Math.abs(field.cx - (minX + maxX) / 2) < 0.3 * (maxX - minX), `whole field centre ${field.cx} vs the path's`);
+  assert.ok(Math.abs(field.cy - (minY + maxY) / 2) < 0.3 * (maxY - minY), `whole field centre ${field.cy} vs the path's`);
+  s.note(`map: following ${followed.widthM} m wide, zoomed out ${zoomedOut.widthM} m, whole field ${field.widthM} m`);
   await page.click('#map-follow');
   assert.equal(await attr(page, '#map-follow', 'aria-pressed'), 'true');
 

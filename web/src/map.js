@@ -189,6 +189,10 @@ export class LiveMap {
     if (!this.canvas.isConnected || this.canvas.offsetParent === null) return;
     const { ctx, width, height } = prepareCanvas(this.canvas);
     const view = this.view(width, height);
+    // What the map shows, in field metres (for the tests: follow vs whole field, zoom).
+    this.canvas.dataset.viewCenterX = view.cx.toFixed(2);
+    this.canvas.dataset.viewCenterY = view.cy.toFixed(2);
+    this.canvas.dataset.viewWidthM = (width / view.scale).toFixed(2);
     drawGrid(ctx, view, niceLength(60 / view.scale));
     polyline(ctx, view, this.path, { color: COLORS.path, width: 4 });
     const m = this.last;
