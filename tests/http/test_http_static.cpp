@@ -36,6 +36,10 @@ class HttpStatic : public ::testing::Test {
     const fs::path web = base_ / "web";
     write_file(web / "index.html", "<!doctype html><title>hitch</title>");
     write_file(web / "app.js", "console.log(1);");
+    write_file(web / "assets" / "index-C1qkK3x3.js", "console.log(2);");
+    write_file(web / "assets" / "my-app.js", "console.log(3);");
+    write_file(web / "assets" / "user-examples.json", "[]");
+    write_file(web / "lib" / "index-C1qkK3x3.js", "console.log(4);");
     write_file(web / "app.js.map", "{}");
     write_file(web / "style.css", "body{}");
     write_file(web / "icon.svg", "<svg/>");
@@ -101,6 +105,19 @@ TEST_F(HttpStatic, MimeTypesFollowTheExtension) {
     EXPECT_EQ(reply.header("content-type"), type) << target;
   }
   EXPECT_EQ(get("/logo.png").body, std::string("\x89PNG\r\n\x1a\n", 8));
+}
+
+// Content-hashed bundle files may be kept by the browser; the page and other names are
+// revalidated, so that an updated service never runs under yesterday's page.
+TEST_F(HttpStatic, HashedAssetsAreImmutableAndThePageIsRevalidated) {
+  EXPECT_EQ(get("/assets/index-C1qkK3x3.js").header("cache-control"),
+            "public, max-age=31536000, immutable");
+  for (const char* target : {"/", "/index.html", "/app.js", "/assets/my-app.js", "/icon.svg",
+                             "/assets/user-examples.json", "/lib/index-C1qkK3x3.js"}) {
+    const auto reply = get(target);
+    EXPECT_EQ(reply.status, 200) << target;
+    EXPECT_EQ(reply.header("cache-control"), "no-cache") << target;
+  }
 }
 
 TEST_F(HttpStatic, HeadSendsTheLengthWithoutTheBody) {

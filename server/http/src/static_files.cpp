@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cstddef>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -18,6 +20,25 @@ namespace {
 
 Response not_found() { return json_error(404, "not_found", "no such file"); }
 Response forbidden() { return json_error(403, "forbidden", "path outside the static folder"); }
+
+/// A bundler's content-hashed file, "assets/index-C1qkK3x3.js": in a folder named "assets",
+/// a '-' then 8 or more of [A-Za-z0-9_] before the extension, with a digit or a capital among
+/// them (Vite's default `assets/[name]-[hash].[ext]`; "assets/user-examples.json" is not one).
+/// Its content never changes under that name, so a tablet may keep it. A hash that happens to
+/// be all lower-case letters is only revalidated needlessly; the other way round would be stale.
+bool content_hashed(const fs::path& file) {
+  if (file.parent_path().filename() != "assets") return false;
+  const std::string stem = file.stem().string();
+  const std::size_t dash = stem.rfind('-');
+  if (dash == std::string::npos || stem.size() - dash - 1 < 8) return false;
+  bool digit_or_capital = false;
+  for (const char c : std::string_view(stem).substr(dash + 1)) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) == 0 && c != '_') return false;
+    digit_or_capital = digit_or_capital || std::isdigit(u) != 0 || std::isupper(u) != 0;
+  }
+  return digit_or_capital;
+}
 
 }  // namespace
 
@@ -91,6 +112,10 @@ Response StaticFiles::serve(std::string_view path) const {
   Response response;
   response.body.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   response.content_type = std::string(mime_type(file.extension().string()));
+  // After an update the page must be the new one (it talks to the new API), while its hashed
+  // assets can come from the browser's cache over a weak field Wi-Fi.
+  response.headers.emplace_back(
+      "Cache-Control", content_hashed(file) ? "public, max-age=31536000, immutable" : "no-cache");
   return response;
 }
 
