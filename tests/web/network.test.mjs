@@ -2,11 +2,12 @@
 // this machine (networkAddress()), where every read needs a token (docs/api.md, "Access"). The
 // page itself loads (static files are open), says TOKEN NEEDED and shows no live data; with the
 // operator token entered (kept in sessionStorage), the live data flows, and a run's CSV, which a
-// plain link cannot fetch with a token, downloads with it.
+// plain link cannot fetch with a token, downloads with it. Then an observer's read-only token:
+// the live data flows, and an engage from the page is refused (403) and changes nothing.
 
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { TOKEN, attr, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
+import { READ_TOKEN, TOKEN, attr, confirmVia, numAttr, scenario, sleep, waitFor, waitNumAttr } from './support.mjs';
 
 scenario(
   'network client: reads need the token; with it, live data and the CSV download',
@@ -66,6 +67,29 @@ scenario(
     assert.equal(csv.length - 1, samples.rows.length, 'CSV rows vs samples');
     assert.equal(samples.rows.length, ended.sample_count);
     s.note(`CSV of run ${run} with the token: ${csv.length - 1} rows`);
+
+    // ---- An observer's tablet with the read-only token: everything shows, nothing changes.
+    browser.tolerateHttpStatus(403, /^\/api\/v1\/engage$/, 'the engage with the read-only token (403)');
+    await page.click('#tab-live');
+    await page.fill('#token-input', READ_TOKEN);
+    await page.click('#token-save');
+    await page.locator('#connection[data-state="connected"]').waitFor({ state: 'attached', timeout: 15000 });
+    const seen = await numAttr(page, '#map', 'data-messages');
+    await waitNumAttr(page, '#map', 'data-messages', (v) => v >= seen + 10, 'live data with the read-only token');
+    const before = await api.status();
+    assert.equal(before.supervisor.state, 'standby');
+    const answered = (await page.locator('#control-message').textContent()).trim();
+    await confirmVia(page, '#engage', true);
+    const refusal = await waitFor('the answer to engage with the read-only token', async () => {
+      const text = (await page.locator('#control-message').textContent()).trim();
+      return text !== answered && (await attr(page, '#control-message', 'data-ok')) !== null ? text : false;
+    });
+    assert.equal(await attr(page, '#control-message', 'data-ok'), 'false');
+    assert.match(refusal, /Forbidden/, `the refusal shown: ${refusal}`);
+    const after = await api.status();
+    assert.equal(after.supervisor.state, 'standby', 'the read-only token changed nothing');
+    assert.equal(after.mode, before.mode);
+    s.note(`read-only token: live data, and engage answered "${refusal}"`);
   },
   { network: true, open: false },
 );

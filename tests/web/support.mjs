@@ -33,6 +33,8 @@ const SOURCE_ROOT = path.resolve(HERE, '..', '..');
 
 /** The operator token of the test configuration (http.token: 16..256 printable characters). */
 export const TOKEN = 'hitch-web-test-token-0123456789a';
+/** The read-only token of the test configuration (http.read_token): reads, never changes. */
+export const READ_TOKEN = 'hitch-web-read-only-token-456789';
 /** A token of the right shape that is not the operator's. */
 export const WRONG_TOKEN = 'not-the-operator-token-987654321';
 
@@ -157,6 +159,7 @@ export class HitchServer {
         ...(transport ? ['[guidance]', 'engage_at_start = true', ''] : []),
         '[http]',
         `token = ${JSON.stringify(TOKEN)}`,
+        `read_token = ${JSON.stringify(READ_TOKEN)}`,
         '',
       ].join('\n'),
     );
