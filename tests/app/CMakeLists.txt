@@ -65,7 +65,7 @@ hitch_add_test(test_api_storage test_api_storage.cpp)
 target_link_libraries(test_api_storage PRIVATE hitch_app_lib hitch_http_test_client hitch::db)
 
 hitch_add_test(test_dashboard_dir test_dashboard_dir.cpp)
-target_link_libraries(test_dashboard_dir PRIVATE hitch_app_lib hitch_http_test_client)
+target_link_libraries(test_dashboard_dir PRIVATE hitch_app_lib)
 target_compile_definitions(test_dashboard_dir PRIVATE HITCH_WEB_DIST="${HITCH_WEB_DIST}")
 
 # The installed layout: `cmake --install` puts hitch in <prefix>/bin and the dashboard in

@@ -26,6 +26,7 @@
 #include "beast_client.hpp"
 #include "serve_config.hpp"
 #include "service.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hitch::app::api_test {
 
@@ -40,26 +41,7 @@ static_assert(kOperatorToken.size() == 32 && kReadToken.size() == 32);
 
 inline constexpr std::chrono::seconds kEngageTimeout{30};  // ~2 s normally; a loaded machine
 
-/// A fresh folder under /tmp (mkdtemp), removed with its content by the destructor.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "hitch-api-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using hitch::testing::TempDir;
 
 /// The configuration of the tests: defaults, an ephemeral loopback port, `data_dir`, the two
 /// known tokens.

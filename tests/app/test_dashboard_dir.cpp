@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "api_fixture.hpp"  // TempDir
 #include "dashboard_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -30,7 +30,7 @@ TEST(DashboardDir, EmptyMeansNoneAndAPathIsItself) {
 }
 
 TEST(DashboardDir, AutoTakesTheFirstCandidateWithAnIndexHtml) {
-  const hitch::app::api_test::TempDir tmp;
+  const hitch::testing::TempDir tmp;
   const fs::path missing = tmp.path() / "missing";
   const fs::path without_index = tmp.path() / "share/hitch/web";
   fs::create_directories(without_index);
@@ -46,7 +46,7 @@ TEST(DashboardDir, AutoTakesTheFirstCandidateWithAnIndexHtml) {
 }
 
 TEST(DashboardDir, AutoWithoutABuiltDashboardServesNoneAndNamesWhereItLooked) {
-  const hitch::app::api_test::TempDir tmp;
+  const hitch::testing::TempDir tmp;
   const fs::path a = tmp.path() / "a";
   const fs::path b = tmp.path() / "b";
   fs::create_directories(b);

@@ -14,28 +14,11 @@
 #include <thread>
 
 #include "hitch/db/rows.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hitch::db::testing {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string templ = (std::filesystem::temp_directory_path() / "hitch_db_XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using hitch::testing::TempDir;
 
 inline RunStart make_start(std::string controller = "distributed", std::int64_t started_ms = 0,
                            std::string trajectory = "traj-1") {
