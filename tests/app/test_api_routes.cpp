@@ -104,6 +104,12 @@ TEST_F(ApiRoutes, StatusReportsEngagedGuidanceOnTheBuiltinFigureEight) {
   EXPECT_TRUE(est["status"] == "converged" || est["status"] == "acceptable" ||
               est["status"] == "invalid_input")
       << est.dump();
+  ASSERT_TRUE(est["new_fix"]["tractor"].is_boolean() && est["new_fix"]["trailer"].is_boolean())
+      << est.dump();
+  if (est["status"] == "invalid_input") {  // only for want of a fix, never on a fresh one
+    EXPECT_FALSE(est["new_fix"]["tractor"].get<bool>() && est["new_fix"]["trailer"].get<bool>())
+        << est.dump();
+  }
 
   EXPECT_NEAR(s["trajectory"]["length_m"].get<double>(), control::make_figure_eight().length_m(),
               1e-9);

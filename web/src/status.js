@@ -95,14 +95,11 @@ export class StatusView {
     );
     text('status-run', s.run ? `run ${s.run.id}${Number.isFinite(s.run.samples) ? ` · ${s.run.samples} samples` : ''}` : 'none (not engaged)');
     const est = s.estimator;
-    // A sample without a new fix hands the estimator no position (NaN), which it reports as
-    // invalid_input and answers with the model's prediction; the runtime accepts that
-    // (control_loop.cpp). Say so instead of alarming with "invalid input" once in a few samples.
-    const period = s.loop && s.loop.period_s;
-    const noFix =
-      est &&
-      est.status === 'invalid_input' &&
-      [link.tractor_gnss_age_s, link.trailer_gnss_age_s].some((a) => Number.isFinite(a) && period > 0 && a >= 0.5 * period);
+    // A sample without a new GNSS fix hands the estimator no position, which it reports as
+    // invalid_input and bridges with the model's prediction; the runtime accepts that
+    // (control_loop.cpp), and the status says which body had no new fix.
+    const fix = (est && est.new_fix) || {};
+    const noFix = est && est.status === 'invalid_input' && (fix.tractor === false || fix.trailer === false);
     text('status-estimator', est ? (noFix ? 'predicted (no new GNSS fix this sample)' : `${est.status || '–'}`) : '–');
     $('status-estimator').title = est ? `estimator status: ${est.status}` : '';
     const loop = s.loop || {};

@@ -289,10 +289,12 @@ nlohmann::json status_body(const State& s) {
                        {"source", s.active.source}};
   }
   if (latest) {
-    j["estimator"] = {{"mu", finite_or_null(latest->slip.mu)},
-                      {"kappa", finite_or_null(latest->slip.kappa)},
-                      {"eta", finite_or_null(latest->slip.eta)},
-                      {"status", control::to_string(latest->estimator_status)}};
+    j["estimator"] = {
+        {"mu", finite_or_null(latest->slip.mu)},
+        {"kappa", finite_or_null(latest->slip.kappa)},
+        {"eta", finite_or_null(latest->slip.eta)},
+        {"status", control::to_string(latest->estimator_status)},
+        {"new_fix", {{"tractor", latest->new_tractor_fix}, {"trailer", latest->new_trailer_fix}}}};
   } else {
     j["estimator"] = nullptr;
   }
