@@ -31,7 +31,8 @@ constexpr int kConvergeIterations = 50;
 
 struct AgentCase {
   std::string name;
-  OcpDefinition (*make)(const HorizonOptions&, const NmpcWeights&, const SteeringLimits&);
+  OcpDefinition (*make)(const HorizonOptions&, const PredictionModelOptions&, const NmpcWeights&,
+                        const SteeringLimits&);
 };
 
 const std::vector<AgentCase>& agent_cases() {
@@ -44,6 +45,19 @@ const std::vector<AgentCase>& agent_cases() {
 
 /// Straight reference along +x at 1 m/s with Ts = 0.1 s; the vehicle starts kOffsetM to its
 /// left, the trailer 2.4 m behind the tractor (the shape of tests/control/test_rti_solver.cpp).
+/// The agent's kinematic states of the six-state `x` (its actuator lag states, if any, at 0).
+void fill_kinematic(const OcpDefinition& def, const Eigen::Matrix<double, 6, 1>& x,
+                    Eigen::Ref<Eigen::VectorXd> out) {
+  out.setZero();
+  if (def.nx() >= 6) {
+    out.head<6>() = x;
+  } else if (def.np() == 0) {
+    out.head<3>() = x.head<3>();  // the decentralized tractor
+  } else {
+    out.head<3>() = x.segment<3>(3);  // the decentralized trailer
+  }
+}
+
 OcpData straight_data(const OcpDefinition& def) {
   OcpData d = OcpData::allocate(def);
   Eigen::Matrix<double, 6, 1> full;
@@ -51,13 +65,9 @@ OcpData straight_data(const OcpDefinition& def) {
   for (int k = 0; k <= def.horizon_steps; ++k) {
     Eigen::Matrix<double, 6, 1> r;
     r << 0.1 * k, 0.0, 0.0, 0.1 * k - 2.4, 0.0, 0.0;
-    if (def.nx() == 6) d.state_ref.col(k) = r;
-    if (def.nx() == 3 && def.np() == 0) d.state_ref.col(k) = r.head<3>();
-    if (def.nx() == 3 && def.np() == 1) d.state_ref.col(k) = r.segment<3>(3);
+    fill_kinematic(def, r, d.state_ref.col(k));
   }
-  if (def.nx() == 6) d.x0 = full;
-  if (def.nx() == 3 && def.np() == 0) d.x0 = full.head<3>();
-  if (def.nx() == 3 && def.np() == 1) d.x0 = full.segment<3>(3);
+  fill_kinematic(def, full, d.x0);
   d.stage_params.setConstant(full(2));  // the decentralized trailer holds psi_t
   d.model.slip = {0.9, 0.85, 0.85};
   return d;
@@ -66,7 +76,7 @@ OcpData straight_data(const OcpDefinition& def) {
 /// A solver with its data and a plan converged on that data.
 struct Fixture {
   Fixture(const AgentCase& c, RtiQpMethod qp)
-      : def(c.make(HorizonOptions{}, NmpcWeights{}, SteeringLimits{})),
+      : def(c.make(HorizonOptions{}, PredictionModelOptions{}, NmpcWeights{}, SteeringLimits{})),
         data(straight_data(def)),
         plan(OcpSolution::allocate(def)) {
     RtiOptions options;

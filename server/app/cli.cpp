@@ -223,6 +223,10 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
                  "Moving horizon estimator's solver: rti (real time), ipopt (reference)")
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--model", a.model,
+                 "Prediction model of the controllers and the estimator: steered-axle, paper "
+                 "(eq. 1). Default: the scenario's plant (paper for ideal, else steered-axle)")
+      ->type_name("NAME");
   cmd.add_option("--hessian", a.hessian, "Ipopt Hessian: gauss-newton, exact")
       ->capture_default_str()
       ->type_name("NAME");
@@ -305,6 +309,16 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
     unknown("--hessian", "Hessian mode", args.hessian, {"gauss-newton", "exact"});
   }
   o.scenario = control::scenario_by_name(args.scenario);
+  // The controllers know the simulated vehicle (kinematics, geometry, actuators); --model only
+  // changes the kinematics, e.g. to drive the steered trailer with eq. (1).
+  o.controller.model = control::prediction_model_for(o.scenario);
+  if (args.model == "steered-axle") {
+    o.controller.model.kinematics = control::PredictionKinematics::kSteeredAxle;
+  } else if (args.model == "paper") {
+    o.controller.model.kinematics = control::PredictionKinematics::kPaper;
+  } else if (!args.model.empty()) {
+    unknown("--model", "prediction model", args.model, {"steered-axle", "paper"});
+  }
   if (args.bump_sigma_set) {
     o.scenario.bump_yaw_rate_sigma_radps = args.bump_sigma_radps;  // validate() checks it
   }

@@ -55,6 +55,9 @@ struct RunArgs {
   /// "ipopt" (the same NLP to convergence, the reference).
   std::string estimator = "rti";
   std::string hessian = "gauss-newton";  ///< --hessian: Ipopt's Hessian, or "exact".
+  /// --model: the kinematics the controllers and the estimator predict with, "steered-axle" or
+  /// "paper" (eq. 1); empty = the scenario's plant kinematics (paper only for `ideal`).
+  std::string model;
   /// --agent-threads: 1, or 2 to run the two agents of a structure on two threads
   /// (ThreadPairRunner; used by the rti solver only, Ipopt is not thread-safe).
   int agent_threads = kDefaultAgentThreads;

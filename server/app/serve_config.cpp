@@ -109,8 +109,11 @@ constexpr NameTable<control::MheSolverKind, 2> kMheSolvers{
 constexpr NameTable<control::MheSteerHold, 2> kSteerHolds{
     {{control::MheSteerHold::kTrapezoidal, "trapezoidal"},
      {control::MheSteerHold::kZeroOrder, "zero-order"}}};
-constexpr NameTable<control::MheModel, 2> kMheModels{
-    {{control::MheModel::kExactChain, "exact-chain"}, {control::MheModel::kPaperModel, "paper"}}};
+constexpr NameTable<control::PredictionKinematics, 2> kKinematics{
+    {{control::PredictionKinematics::kSteeredAxle, "steered-axle"},
+     {control::PredictionKinematics::kPaper, "paper"}}};
+constexpr NameTable<bool, 2> kReferenceSpacings{
+    {{true, "estimated-speed"}, {false, "commanded-speed"}}};
 constexpr NameTable<control::HessianMode, 2> kHessians{
     {{control::HessianMode::kGaussNewton, "gauss-newton"},
      {control::HessianMode::kExact, "exact"}}};
@@ -489,6 +492,16 @@ void visit_schema(V& v, C& c) {
              {control::RtiQpMethod::kRiccati, control::RtiQpMethod::kCondensed});
     v.integer("max_qp_iterations", k.rti.max_qp_iterations, kAtLeastOne);
     v.integer("agent_threads", c.agent_threads, IntRange{1, 2});
+    v.choice("reference_spacing", r.reference_spacing_from_slip, &table_parse<kReferenceSpacings>,
+             &table_name<kReferenceSpacings>, {true, false});
+    v.section("model", [&] {
+      auto& m = k.model;
+      v.choice("kinematics", m.kinematics, &table_parse<kKinematics>, &table_name<kKinematics>,
+               {control::PredictionKinematics::kSteeredAxle, control::PredictionKinematics::kPaper});
+      v.flag("actuator_lag", m.actuator_lag);
+      v.number("tractor_time_constant_s", m.lag.tractor_time_constant_s, kUpToTenSeconds);
+      v.number("trailer_time_constant_s", m.lag.trailer_time_constant_s, kUpToTenSeconds);
+    });
     v.section("weights", [&] {
       auto& w = k.weights;
       v.numbers("centralized_q", w.centralized_q, kNonNegative);
@@ -533,8 +546,6 @@ void visit_schema(V& v, C& c) {
     v.number("prior_slip_sigma", e.prior_slip_sigma, kPositive);
     v.choice("steer_hold", e.steer_hold, &table_parse<kSteerHolds>, &table_name<kSteerHolds>,
              {control::MheSteerHold::kTrapezoidal, control::MheSteerHold::kZeroOrder});
-    v.choice("model", e.model, &table_parse<kMheModels>, &table_name<kMheModels>,
-             {control::MheModel::kExactChain, control::MheModel::kPaperModel});
     v.integer("gn_iterations", e.gn_iterations, IntRange{1, 100});
     v.number("gn_step_tolerance", e.gn_step_tolerance, kNonNegative);
     v.integer("ipopt_max_iterations", e.ipopt_max_iterations, kAtLeastOne);

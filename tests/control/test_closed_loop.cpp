@@ -39,6 +39,7 @@ TEST_P(Lap, CompletesWithBoundedErrorsAndNoBoundViolation) {
   const LapCase& c = GetParam();
   ClosedLoopOptions o;
   o.scenario = scenario_by_name(c.scenario);
+  o.controller.model = prediction_model_for(o.scenario);
   o.controller.structure = c.structure;
   const ClosedLoopResult r = run_closed_loop(o, nullptr);
   const RunMetrics& m = r.summary.metrics;
@@ -95,6 +96,7 @@ class RtiAgainstIpopt : public ::testing::TestWithParam<ControllerStructure> {};
 TEST_P(RtiAgainstIpopt, MeanErrorsWithinTenPercentOnWetGrass) {
   ClosedLoopOptions o;
   o.scenario = scenario_by_name("wet-grass");
+  o.controller.model = prediction_model_for(o.scenario);
   o.controller.structure = GetParam();
   o.controller.solver = SolverKind::kIpopt;
   const RunMetrics ipopt = run_closed_loop(o, nullptr).summary.metrics;
@@ -134,6 +136,7 @@ class CommandLog final : public SampleObserver {
 ClosedLoopOptions short_wet_grass(std::uint64_t seed) {
   ClosedLoopOptions o;
   o.scenario = scenario_by_name("wet-grass");
+  o.controller.model = prediction_model_for(o.scenario);
   o.controller.structure = ControllerStructure::kDistributed;
   o.seed = seed;
   o.laps = 0.15;

@@ -219,7 +219,7 @@ INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
 TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDistributed;
-  DistributedController c(o.horizon, o.weights, o.limits, ipopt_solvers(), nullptr);
+  DistributedController c(o.horizon, o.model, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.5);
   scene.input.measured_steer_rad << 0.01, -0.03;
   ControllerOutput out(c.horizon_steps());
@@ -242,20 +242,33 @@ TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSamp
   }
   EXPECT_DOUBLE_EQ(p_tractor(0, 29), tractor_plan(0, 29));
   EXPECT_DOUBLE_EQ(p_trailer(0, 29), trailer_plan(0, 29));
-  // The trailer agent carries the tractor yaw as its 4th state.
-  EXPECT_DOUBLE_EQ(c.trailer_agent().data().x0(3), scene.input.estimate(kPsiT));
+  // The trailer agent carries the tractor yaw as its 4th state, then the lag states of its
+  // own actuator and of the tractor's, which start at the measured angles.
+  const Eigen::VectorXd& x0 = c.trailer_agent().data().x0;
+  ASSERT_EQ(x0.size(), 6);
+  EXPECT_DOUBLE_EQ(x0(3), scene.input.estimate(kPsiT));
+  EXPECT_DOUBLE_EQ(x0(4), -0.03);
+  EXPECT_DOUBLE_EQ(x0(5), 0.01);
+  const Eigen::VectorXd& t0 = c.tractor_agent().data().x0;
+  ASSERT_EQ(t0.size(), 8);
+  EXPECT_DOUBLE_EQ(t0(6), 0.01);
+  EXPECT_DOUBLE_EQ(t0(7), -0.03);
 }
 
 TEST(DecentralizedController, TrailerHoldsTheTractorYawEstimate) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDecentralized;
-  DecentralizedController c(o.horizon, o.weights, o.limits, ipopt_solvers(), nullptr);
+  DecentralizedController c(o.horizon, o.model, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.2);
   scene.input.estimate(kPsiT) = 0.07;
   ControllerOutput out(c.horizon_steps());
   c.step(scene.input, out);
   EXPECT_TRUE((c.trailer_agent().data().stage_params.array() == 0.07).all());
-  EXPECT_EQ(c.tractor_agent().data().x0.size(), 3);
+  // Its own kinematic states, then its actuator's lag state at the measured angle.
+  ASSERT_EQ(c.tractor_agent().data().x0.size(), 4);
+  EXPECT_DOUBLE_EQ(c.tractor_agent().data().x0(3), scene.input.measured_steer_rad(kDeltaT));
+  ASSERT_EQ(c.trailer_agent().data().x0.size(), 4);
+  EXPECT_DOUBLE_EQ(c.trailer_agent().data().x0(3), scene.input.measured_steer_rad(kDeltaI));
 }
 
 TEST(ControllerFactory, NamesAndValidation) {
@@ -288,6 +301,12 @@ TEST(ControllerFactory, NamesAndValidation) {
   o = ControllerOptions{};
   o.rti.max_qp_iterations = -1;
   EXPECT_EQ(message(o), "rti.max_qp_iterations must be > 0");
+  o = ControllerOptions{};
+  o.model.lag.trailer_time_constant_s = 0.0;
+  EXPECT_EQ(message(o), "model.lag.trailer_time_constant_s must be finite and > 0");
+  o = ControllerOptions{};
+  o.model.speed_mps = std::nan("");
+  EXPECT_EQ(message(o), "model.speed_mps must be finite and > 0");
 }
 
 }  // namespace

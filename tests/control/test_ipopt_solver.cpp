@@ -12,6 +12,14 @@
 namespace hitch::control {
 namespace {
 
+/// The default prediction model without actuator lag states: six states, as the data below.
+/// (The solver tests use the paper's weights, eq. 11.)
+PredictionModelOptions six_states() {
+  PredictionModelOptions m;
+  m.actuator_lag = false;
+  return m;
+}
+
 /// Straight reference along +x at y = 0, both bodies; the vehicle starts 0.5 m to the left.
 OcpData straight_line_data(const OcpDefinition& def, double y0) {
   OcpData d = OcpData::allocate(def);
@@ -46,7 +54,7 @@ double rollout_cost(const OcpDefinition& def, const OcpData& data, const Eigen::
 }
 
 TEST(IpoptSolver, CentralizedSolutionIsFeasibleAndLocallyOptimal) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptSolver solver(def, {});
   const OcpData data = straight_line_data(def, 0.5);
   OcpSolution s = OcpSolution::allocate(def);
@@ -68,7 +76,7 @@ TEST(IpoptSolver, CentralizedSolutionIsFeasibleAndLocallyOptimal) {
 }
 
 TEST(IpoptSolver, ExactAndGaussNewtonHessiansReachTheSameOptimum) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptOptions gn;
   gn.hessian = HessianMode::kGaussNewton;
   gn.max_iterations = 300;
@@ -82,7 +90,7 @@ TEST(IpoptSolver, ExactAndGaussNewtonHessiansReachTheSameOptimum) {
 }
 
 TEST(IpoptSolver, ActiveBoundIsRespectedWithPositiveMultiplier) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptSolver solver(def, {});
   const OcpData data = straight_line_data(def, -3.0);  // far right: hard left turn
   OcpSolution s = OcpSolution::allocate(def);
@@ -92,7 +100,7 @@ TEST(IpoptSolver, ActiveBoundIsRespectedWithPositiveMultiplier) {
 }
 
 TEST(IpoptSolver, WarmStartFromShiftedSolutionNeedsFewerIterations) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptSolver warm_solver(def, {});
   IpoptOptions cold_options;
   cold_options.warm_start = false;
@@ -116,7 +124,7 @@ TEST(IpoptSolver, WarmStartFromShiftedSolutionNeedsFewerIterations) {
 }
 
 TEST(IpoptSolver, IterationLimitIsReportedAndLeavesThePlanUntouched) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptOptions o;
   o.max_iterations = 1;
   o.warm_start = false;
@@ -133,7 +141,7 @@ TEST(IpoptSolver, IterationLimitIsReportedAndLeavesThePlanUntouched) {
 }
 
 TEST(IpoptSolver, NonFiniteDataIsRejectedWithoutSolving) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   IpoptSolver solver(def, {});
   OcpData data = straight_line_data(def, 0.0);
   data.x0(2) = std::nan("");
@@ -148,25 +156,27 @@ TEST(IpoptSolver, EveryAgentOcpSolves) {
   const HorizonOptions h;
   const NmpcWeights w;
   const SteeringLimits l;
-  for (const OcpDefinition& def :
-       {make_decentralized_tractor_ocp(h, w, l), make_decentralized_trailer_ocp(h, w, l),
-        make_distributed_tractor_ocp(h, w, l), make_distributed_trailer_ocp(h, w, l)}) {
-    IpoptSolver solver(def, {});
-    OcpData data = OcpData::allocate(def);
-    data.x0.setZero();
-    data.x0(1) = 0.4;  // lateral offset of the first body in every agent's state
-    for (int k = 0; k <= def.horizon_steps; ++k) data.state_ref(0, k) = 0.1 * k;
-    OcpSolution s = OcpSolution::allocate(def);
-    const SolveResult r = solver.solve(data, s);
-    EXPECT_EQ(r.status, SolveStatus::kConverged) << "nx=" << def.nx();
-    EXPECT_LT(max_defect(def, data, s), 1e-8);
+  for (const PredictionModelOptions& m : {six_states(), PredictionModelOptions{}}) {
+    for (const OcpDefinition& def :
+         {make_decentralized_tractor_ocp(h, m, w, l), make_decentralized_trailer_ocp(h, m, w, l),
+          make_distributed_tractor_ocp(h, m, w, l), make_distributed_trailer_ocp(h, m, w, l)}) {
+      IpoptSolver solver(def, {});
+      OcpData data = OcpData::allocate(def);
+      data.x0.setZero();
+      data.x0(1) = 0.4;  // lateral offset of the first body in every agent's state
+      for (int k = 0; k <= def.horizon_steps; ++k) data.state_ref(0, k) = 0.1 * k;
+      OcpSolution s = OcpSolution::allocate(def);
+      const SolveResult r = solver.solve(data, s);
+      EXPECT_EQ(r.status, SolveStatus::kConverged) << "nx=" << def.nx();
+      EXPECT_LT(max_defect(def, data, s), 1e-8);
+    }
   }
 }
 
 TEST(IpoptSolver, ConcurrentSolvesFromTwoThreadsAreSerialised) {
   // Without the process-wide lock this crashes inside MUMPS or prints MPI_ABORT (which ctest
   // turns into a failure through FAIL_REGULAR_EXPRESSION).
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, six_states(), paper_weights(), {});
   auto work = [&def](double y0, int* ok) {
     IpoptSolver solver(def, {});
     const OcpData data = straight_line_data(def, y0);

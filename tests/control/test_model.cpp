@@ -3,8 +3,10 @@
 
 #include <cmath>
 
+#include "hitch/control/model/actuator_lag.hpp"
 #include "hitch/control/model/rk4.hpp"
 #include "hitch/control/model/tractor_trailer_model.hpp"
+#include "hitch/control/sim/plant.hpp"
 
 namespace hitch::control {
 namespace {
@@ -180,6 +182,123 @@ TEST(Rk4, AgentModelSensitivitiesMatchFiniteDifferences) {
       x6, Eigen::Matrix<double, 1, 1>(0.3), p);
   check_jacobians_against_finite_differences<IndependentTrailerDynamics>(
       Eigen::Vector4d(1, 2, 0.4, 0.9), Eigen::Matrix<double, 1, 1>(-0.2), p);
+}
+
+TEST(Rk4, SteeredAxleAndLaggedModelSensitivitiesMatchFiniteDifferences) {
+  const Eigen::Matrix<double, 1, 1> p(0.25);
+  Eigen::Matrix<double, 6, 1> x6;
+  x6 << 3.0, -1.0, 0.7, 1.2, -2.5, 0.2;
+  check_jacobians_against_finite_differences<SteeredFullDynamics>(x6, Input(0.3, -0.2), {});
+  check_jacobians_against_finite_differences<SteeredDecoupledTrailerDynamics>(
+      Eigen::Vector3d(1, 2, 0.4), Eigen::Matrix<double, 1, 1>(-0.2), p);
+  check_jacobians_against_finite_differences<SteeredCooperativeDynamics>(
+      x6, Eigen::Matrix<double, 1, 1>(0.3), p);
+  check_jacobians_against_finite_differences<SteeredIndependentTrailerDynamics>(
+      Eigen::Vector4d(1, 2, 0.4, 0.9), Eigen::Matrix<double, 1, 1>(-0.2), p);
+  Eigen::Matrix<double, 8, 1> x8;
+  x8 << x6, 0.1, -0.05;
+  check_jacobians_against_finite_differences<
+      LaggedFullDynamicsT<PredictionKinematics::kSteeredAxle>>(x8, Input(0.3, -0.2), {});
+  check_jacobians_against_finite_differences<LaggedTractorDynamics>(
+      Eigen::Vector4d(1, 2, 0.4, 0.1), Eigen::Matrix<double, 1, 1>(0.3), {});
+  check_jacobians_against_finite_differences<
+      LaggedDecoupledTrailerDynamicsT<PredictionKinematics::kSteeredAxle>>(
+      Eigen::Vector4d(1, 2, 0.4, 0.1), Eigen::Matrix<double, 1, 1>(-0.2), p);
+  check_jacobians_against_finite_differences<
+      LaggedCooperativeDynamicsT<PredictionKinematics::kSteeredAxle>>(
+      x8, Eigen::Matrix<double, 1, 1>(0.3), p);
+  Eigen::Matrix<double, 6, 1> xi6;
+  xi6 << 1, 2, 0.4, 0.9, 0.1, -0.05;
+  check_jacobians_against_finite_differences<
+      LaggedIndependentTrailerDynamicsT<PredictionKinematics::kSteeredAxle>>(
+      xi6, Eigen::Matrix<double, 1, 1>(-0.2), p);
+}
+
+TEST(SteeredAxle, IsThePlantsExactChainWithoutBumps) {
+  ModelParameters m = nominal();
+  m.slip = {0.9, 0.85, 0.8};
+  State x;
+  x << 3.0, -1.0, 0.7, 0.0, 0.0, 0.3;
+  const Input u(0.25, -0.3);
+  State model;
+  SteeredFullDynamics::rhs<double>(x, u, {}, m, model);
+  const State plant = plant_state_derivative(PlantKinematics::kExactChain, m.geometry, m.speed_mps,
+                                             x, u, m.slip, Eigen::Vector2d::Zero());
+  EXPECT_LT((model - plant).cwiseAbs().maxCoeff(), 1e-14);
+}
+
+TEST(SteeredAxle, SubsystemModelsAgreeWithTheFullModel) {
+  ModelParameters m = nominal();
+  m.slip = {0.95, 0.9, 0.85};
+  State x;
+  x << 1.0, 2.0, 0.3, -1.0, 1.5, 0.1;
+  const Input u(0.2, -0.1);
+  State full;
+  SteeredFullDynamics::rhs<double>(x, u, {}, m, full);
+  Eigen::Matrix<double, 6, 1> coop;
+  SteeredCooperativeDynamics::rhs<double>(x, u.head<1>(), Eigen::Matrix<double, 1, 1>(u(1)), m,
+                                          coop);
+  EXPECT_LT((coop - full).cwiseAbs().maxCoeff(), 1e-15);
+  Eigen::Vector4d xi(x(kXi), x(kYi), x(kPsiI), x(kPsiT));
+  Eigen::Vector4d indep;
+  SteeredIndependentTrailerDynamics::rhs<double>(xi, u.tail<1>(), Eigen::Matrix<double, 1, 1>(u(0)),
+                                                 m, indep);
+  EXPECT_NEAR(indep(0), full(kXi), 1e-15);
+  EXPECT_NEAR(indep(1), full(kYi), 1e-15);
+  EXPECT_NEAR(indep(2), full(kPsiI), 1e-15);
+  EXPECT_NEAR(indep(3), full(kPsiT), 1e-15);
+  // Decoupled: the full model with the tractor driving straight (delta_t = 0).
+  Eigen::Vector3d dec;
+  SteeredDecoupledTrailerDynamics::rhs<double>(xi.head<3>(), u.tail<1>(),
+                                               Eigen::Matrix<double, 1, 1>(x(kPsiT)), m, dec);
+  SteeredFullDynamics::rhs<double>(x, Input(0.0, u(1)), {}, m, full);
+  EXPECT_LT((dec - full.segment<3>(kXi)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+/// Drives the model straight ahead for `duration_s` with the trailer steered at delta_i;
+/// returns the trailer axle's lateral offset from the tractor's line y = 0 (+ left), m.
+template <class Dyn>
+double trailer_offset_after(double delta_i, double duration_s) {
+  const ModelParameters m = nominal();
+  State x;
+  x << 0.0, 0.0, 0.0, -2.4, 0.0, 0.0;
+  const Input u(0.0, delta_i);
+  for (int k = 0; k < static_cast<int>(duration_s / 0.1); ++k) {
+    x = Rk4<Dyn>::step(x, u, {}, m, 0.1, 4);
+  }
+  return x(kYi);
+}
+
+TEST(SteeredAxle, AHeldTrailerAngleOffsetsTheAxleWhereEquationOneDriftsTheOtherWay) {
+  // The steered axle settles L_i sin(delta_i) to the right of the track (the trailer body yaws
+  // by delta_i, its wheels roll parallel to the tractor); eq. (1) moves the trailer point along
+  // psi_i = psi_t + delta_i, a drift to the left without bound.
+  const double delta_i = 0.05;
+  const double settled = trailer_offset_after<SteeredFullDynamics>(delta_i, 30.0);
+  EXPECT_NEAR(settled, -1.3 * std::sin(delta_i), 1e-3);
+  EXPECT_NEAR(trailer_offset_after<SteeredFullDynamics>(delta_i, 60.0), settled, 1e-6);
+  const double paper_9s = trailer_offset_after<FullDynamics>(delta_i, 9.0);
+  EXPECT_GT(paper_9s, 0.3);
+  EXPECT_GT(trailer_offset_after<FullDynamics>(delta_i, 18.0), 1.8 * paper_9s);
+}
+
+TEST(ActuatorLag, TheLagStatesFollowTheCommandWithTheirTimeConstants) {
+  using Lagged = LaggedFullDynamicsT<PredictionKinematics::kSteeredAxle>;
+  ModelParameters m = nominal();
+  m.lag = {0.3, 0.6};
+  Eigen::Matrix<double, 8, 1> x = Eigen::Matrix<double, 8, 1>::Zero();
+  x(kXi) = -2.4;
+  const Input command(0.2, -0.1);
+  const double t_s = 0.6;
+  for (int k = 0; k < 6; ++k) x = Rk4<Lagged>::step(x, command, {}, m, 0.1, 4);
+  EXPECT_NEAR(x(6), 0.2 * (1.0 - std::exp(-t_s / 0.3)), 1e-6);
+  EXPECT_NEAR(x(7), -0.1 * (1.0 - std::exp(-t_s / 0.6)), 1e-6);
+  // The kinematics run on the lag states, not on the command.
+  Eigen::Matrix<double, 8, 1> xdot;
+  Lagged::rhs<double>(x, command, {}, m, xdot);
+  State plain;
+  SteeredFullDynamics::rhs<double>(x.head<6>(), Input(x(6), x(7)), {}, m, plain);
+  EXPECT_LT((xdot.head<6>() - plain).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 }  // namespace

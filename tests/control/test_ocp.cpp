@@ -13,11 +13,20 @@ namespace {
 
 using hitch::testing::invalid_argument_message;
 
+/// The paper's model: eq. (1), no actuator states.
+PredictionModelOptions paper_model() {
+  PredictionModelOptions m;
+  m.kinematics = PredictionKinematics::kPaper;
+  m.actuator_lag = false;
+  return m;
+}
+
 TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
   const HorizonOptions h;
-  const NmpcWeights w;
+  const PredictionModelOptions m = paper_model();
+  const NmpcWeights w = paper_weights();
   const SteeringLimits l;
-  const OcpDefinition ce = make_centralized_ocp(h, w, l);
+  const OcpDefinition ce = make_centralized_ocp(h, m, w, l);
   EXPECT_EQ(ce.nx(), 6);
   EXPECT_EQ(ce.nu(), 2);
   EXPECT_EQ(ce.np(), 0);
@@ -30,43 +39,70 @@ TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
   EXPECT_NEAR(ce.input_max(1), deg_to_rad(25.0), 1e-15);
   EXPECT_DOUBLE_EQ(ce.input_min(1), -ce.input_max(1));
 
-  const OcpDefinition dt = make_decentralized_tractor_ocp(h, w, l);
+  const OcpDefinition dt = make_decentralized_tractor_ocp(h, m, w, l);
   EXPECT_EQ(dt.nx(), 3);
   EXPECT_EQ(dt.nu(), 1);
   EXPECT_DOUBLE_EQ(dt.input_weight(0), 10.0);  // eq. (22)
-  const OcpDefinition di = make_decentralized_trailer_ocp(h, w, l);
+  const OcpDefinition di = make_decentralized_trailer_ocp(h, m, w, l);
   EXPECT_EQ(di.np(), 1);
   EXPECT_NEAR(di.input_max(0), deg_to_rad(25.0), 1e-15);
 
   NmpcWeights rho = w;
   rho.rho_trailer = 0.5;
-  const OcpDefinition ct = make_distributed_tractor_ocp(h, rho, l);
+  const OcpDefinition ct = make_distributed_tractor_ocp(h, m, rho, l);
   EXPECT_EQ(ct.nx(), 6);
   EXPECT_EQ(ct.nu(), 1);
   EXPECT_DOUBLE_EQ(ct.state_weight(0), 1.0);  // rho_1 Q_1
   EXPECT_DOUBLE_EQ(ct.state_weight(3), 0.5);  // rho_2 Q_2
   EXPECT_DOUBLE_EQ(ct.terminal_weight(4), 5.0);
-  const OcpDefinition it = make_distributed_trailer_ocp(h, w, l);
+  const OcpDefinition it = make_distributed_trailer_ocp(h, m, w, l);
   EXPECT_EQ(it.nx(), 4);
   EXPECT_DOUBLE_EQ(it.state_weight(3), 0.0);  // psi_t is carried, not tracked
+}
+
+TEST(AgentOcps, ActuatorLagStatesFollowTheKinematicStatesWithoutWeight) {
+  const HorizonOptions h;
+  const PredictionModelOptions m;  // the default: steered axle, lag states
+  ASSERT_TRUE(m.actuator_lag);
+  const NmpcWeights w;
+  const SteeringLimits l;
+  struct Case {
+    OcpDefinition def;
+    int nx, nu, kinematic_states;
+  };
+  const Case cases[] = {{make_centralized_ocp(h, m, w, l), 8, 2, 6},
+                        {make_decentralized_tractor_ocp(h, m, w, l), 4, 1, 3},
+                        {make_decentralized_trailer_ocp(h, m, w, l), 4, 1, 3},
+                        {make_distributed_tractor_ocp(h, m, w, l), 8, 1, 6},
+                        {make_distributed_trailer_ocp(h, m, w, l), 6, 1, 4}};
+  for (const Case& c : cases) {
+    EXPECT_EQ(c.def.nx(), c.nx);
+    EXPECT_EQ(c.def.nu(), c.nu);
+    for (int i = c.kinematic_states; i < c.nx; ++i) {
+      EXPECT_EQ(c.def.state_weight(i), 0.0) << "lag state " << i;
+      EXPECT_EQ(c.def.terminal_weight(i), 0.0) << "lag state " << i;
+    }
+    // The constant model parameters reach the agent's data.
+    EXPECT_DOUBLE_EQ(OcpData::allocate(c.def).model.lag.trailer_time_constant_s, 0.6);
+  }
 }
 
 TEST(AgentOcps, BadConfigurationNamesTheField) {
   HorizonOptions h;
   h.dt_s = 0.0;
-  EXPECT_NE(invalid_argument_message([&] { make_centralized_ocp(h, {}, {}); }).find("dt_s"),
+  EXPECT_NE(invalid_argument_message([&] { make_centralized_ocp(h, {}, {}, {}); }).find("dt_s"),
             std::string::npos);
   h.dt_s = -0.1;
   EXPECT_NE(invalid_argument_message([&] { h.validate(); }).find("dt_s"), std::string::npos);
   h = HorizonOptions{};
   h.horizon_steps = 0;
   EXPECT_NE(
-      invalid_argument_message([&] { make_centralized_ocp(h, {}, {}); }).find("horizon_steps"),
+      invalid_argument_message([&] { make_centralized_ocp(h, {}, {}, {}); }).find("horizon_steps"),
       std::string::npos);
   NmpcWeights w;
   w.centralized_q[1] = std::nan("");
   EXPECT_NE(
-      invalid_argument_message([&] { make_centralized_ocp({}, w, {}); }).find("centralized_q"),
+      invalid_argument_message([&] { make_centralized_ocp({}, {}, w, {}); }).find("centralized_q"),
       std::string::npos);
   w = NmpcWeights{};
   w.trailer_r = 0.0;
@@ -74,13 +110,13 @@ TEST(AgentOcps, BadConfigurationNamesTheField) {
   w = NmpcWeights{};
   w.rho_tractor = -1.0;
   EXPECT_NE(invalid_argument_message([&] { w.validate(); }).find("rho_tractor"), std::string::npos);
-  OcpDefinition d = make_centralized_ocp({}, {}, {});
+  OcpDefinition d = make_centralized_ocp({}, paper_model(), {}, {});
   d.input_min(0) = d.input_max(0);
   EXPECT_NE(invalid_argument_message([&] { d.validate(); }).find("input_min"), std::string::npos);
 }
 
 TEST(OcpSolution, RolloutFollowsTheModelAndShiftMovesOneStage) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = make_centralized_ocp({}, paper_model(), {}, {});
   OcpData data = OcpData::allocate(def);
   data.x0 << 0.0, 0.0, 0.0, -2.4, 0.0, 0.0;
   data.input_ref.row(0).setConstant(0.1);
@@ -111,7 +147,7 @@ TEST(OcpSolution, RolloutFollowsTheModelAndShiftMovesOneStage) {
 }
 
 TEST(OcpCost, MatchesTheWeightedSum) {
-  const OcpDefinition def = make_decentralized_tractor_ocp({}, {}, {});
+  const OcpDefinition def = make_decentralized_tractor_ocp({}, paper_model(), paper_weights(), {});
   OcpData data = OcpData::allocate(def);
   Eigen::MatrixXd x = Eigen::MatrixXd::Zero(3, 31);
   Eigen::MatrixXd u = Eigen::MatrixXd::Zero(1, 30);

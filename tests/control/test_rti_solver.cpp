@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "hitch/control/ocp/agent_ocps.hpp"
 #include "hitch/control/solvers/ipopt_solver.hpp"
@@ -124,45 +125,65 @@ TEST(RtiQp, BothMethodsMatchIpoptOnRandomLqProblems) {
 }
 
 /// Straight reference along +x; the full state starts `offset_m` to the left of it.
+enum class Agent { kCentralized, kTractor, kTrailer, kCooperative, kIndependent };
 struct AgentCase {
-  const char* name;
+  std::string name;
+  Agent agent;
   OcpDefinition def;
 };
 
+/// The five agents with the default model (steered axle, actuator lag states) and with the
+/// paper's (eq. 1, no lag states).
 std::vector<AgentCase> agent_cases() {
   const HorizonOptions h;
-  const NmpcWeights w;
   const SteeringLimits l;
-  return {{"centralized", make_centralized_ocp(h, w, l)},
-          {"decentralized-tractor", make_decentralized_tractor_ocp(h, w, l)},
-          {"decentralized-trailer", make_decentralized_trailer_ocp(h, w, l)},
-          {"distributed-tractor", make_distributed_tractor_ocp(h, w, l)},
-          {"distributed-trailer", make_distributed_trailer_ocp(h, w, l)}};
+  std::vector<AgentCase> cases;
+  PredictionModelOptions paper;
+  paper.kinematics = PredictionKinematics::kPaper;
+  paper.actuator_lag = false;
+  for (const auto& [label, m, w] :
+       {std::tuple{std::string(""), PredictionModelOptions{}, NmpcWeights{}},
+        std::tuple{std::string(" (paper)"), paper, paper_weights()}}) {
+    cases.push_back({"centralized" + label, Agent::kCentralized, make_centralized_ocp(h, m, w, l)});
+    cases.push_back({"decentralized-tractor" + label, Agent::kTractor,
+                     make_decentralized_tractor_ocp(h, m, w, l)});
+    cases.push_back({"decentralized-trailer" + label, Agent::kTrailer,
+                     make_decentralized_trailer_ocp(h, m, w, l)});
+    cases.push_back({"distributed-tractor" + label, Agent::kCooperative,
+                     make_distributed_tractor_ocp(h, m, w, l)});
+    cases.push_back({"distributed-trailer" + label, Agent::kIndependent,
+                     make_distributed_trailer_ocp(h, m, w, l)});
+  }
+  return cases;
 }
 
-OcpData straight_data(const OcpDefinition& def, double offset_m) {
+/// The agent's kinematic states of the full state `x` (lag states, if any, stay 0).
+void fill_kinematic(Agent agent, const Eigen::Matrix<double, 6, 1>& x,
+                    Eigen::Ref<Eigen::VectorXd> out) {
+  out.setZero();
+  switch (agent) {
+    case Agent::kCentralized:
+    case Agent::kCooperative: out.head<6>() = x; break;
+    case Agent::kTractor: out.head<3>() = x.head<3>(); break;
+    case Agent::kTrailer: out.head<3>() = x.segment<3>(3); break;
+    case Agent::kIndependent: out.head<4>() << x.segment<3>(3), x(2); break;
+  }
+}
+
+OcpData straight_data(const AgentCase& c, double offset_m) {
+  const OcpDefinition& def = c.def;
   OcpData d = OcpData::allocate(def);
   const int n = def.horizon_steps;
   Eigen::Matrix<double, 6, 1> full;
   full << 0.0, offset_m, 0.05, -2.4, offset_m, 0.0;
-  auto full_ref = [](int k) {
+  for (int k = 0; k <= n; ++k) {
     Eigen::Matrix<double, 6, 1> r;
     r << 0.1 * k, 0.0, 0.0, 0.1 * k - 2.4, 0.0, 0.0;
-    return r;
-  };
-  for (int k = 0; k <= n; ++k) {
-    const auto r = full_ref(k);
-    if (def.nx() == 6) d.state_ref.col(k) = r;
-    if (def.nx() == 3 && def.np() == 0) d.state_ref.col(k) = r.head<3>();
-    if (def.nx() == 3 && def.np() == 1) d.state_ref.col(k) = r.segment<3>(3);
-    if (def.nx() == 4) d.state_ref.col(k) << r.segment<3>(3), 0.0;
+    fill_kinematic(c.agent, r, d.state_ref.col(k));
   }
-  if (def.nx() == 6) d.x0 = full;
-  if (def.nx() == 3 && def.np() == 0) d.x0 = full.head<3>();
-  if (def.nx() == 3 && def.np() == 1) d.x0 = full.segment<3>(3);
-  if (def.nx() == 4) d.x0 << full.segment<3>(3), full(2);
-  d.stage_params.setZero();  // psi_t held at 0, or the other agent's plan at 0
-  if (def.nx() == 3 && def.np() == 1) d.stage_params.setConstant(full(2));
+  fill_kinematic(c.agent, full, d.x0);
+  d.stage_params.setZero();  // the other agent's plan at 0
+  if (c.agent == Agent::kTrailer) d.stage_params.setConstant(full(2));  // psi_t held
   d.model.slip = {0.9, 0.85, 0.9};
   return d;
 }
@@ -202,10 +223,10 @@ detail::LqProblem<NX, NU> linearise(const OcpDefinition& def, const OcpData& dat
 }
 
 template <int NX, int NU>
-int check_linearisation(const OcpDefinition& def, double offset_m) {
-  const OcpData data = straight_data(def, offset_m);
-  const Eigen::MatrixXd ubar = Eigen::MatrixXd::Constant(NU, def.horizon_steps, 0.05);
-  return expect_qps_agree(linearise<NX, NU>(def, data, ubar), 1e-6);
+int check_linearisation(const AgentCase& c, double offset_m) {
+  const OcpData data = straight_data(c, offset_m);
+  const Eigen::MatrixXd ubar = Eigen::MatrixXd::Constant(NU, c.def.horizon_steps, 0.05);
+  return expect_qps_agree(linearise<NX, NU>(c.def, data, ubar), 1e-6);
 }
 
 TEST(RtiQp, BothMethodsMatchIpoptOnLinearisationsOfEveryAgent) {
@@ -213,10 +234,13 @@ TEST(RtiQp, BothMethodsMatchIpoptOnLinearisationsOfEveryAgent) {
   for (const AgentCase& c : agent_cases()) {
     SCOPED_TRACE(c.name);
     for (double offset_m : {0.3, 3.0}) {  // 3 m saturates the steering at first
-      if (c.def.nx() == 6 && c.def.nu() == 2) active += check_linearisation<6, 2>(c.def, offset_m);
-      if (c.def.nx() == 3) active += check_linearisation<3, 1>(c.def, offset_m);
-      if (c.def.nx() == 6 && c.def.nu() == 1) active += check_linearisation<6, 1>(c.def, offset_m);
-      if (c.def.nx() == 4) active += check_linearisation<4, 1>(c.def, offset_m);
+      const int nx = c.def.nx(), nu = c.def.nu();
+      if (nx == 6 && nu == 2) active += check_linearisation<6, 2>(c, offset_m);
+      if (nx == 3) active += check_linearisation<3, 1>(c, offset_m);
+      if (nx == 6 && nu == 1) active += check_linearisation<6, 1>(c, offset_m);
+      if (nx == 4) active += check_linearisation<4, 1>(c, offset_m);
+      if (nx == 8 && nu == 2) active += check_linearisation<8, 2>(c, offset_m);
+      if (nx == 8 && nu == 1) active += check_linearisation<8, 1>(c, offset_m);
     }
   }
   EXPECT_GT(active, 5);
@@ -226,7 +250,7 @@ TEST(RtiSolver, IteratedToConvergenceReachesTheIpoptOptimumForEveryAgent) {
   for (const RtiQpMethod method : {RtiQpMethod::kRiccati, RtiQpMethod::kCondensed}) {
     for (const AgentCase& c : agent_cases()) {
       SCOPED_TRACE(std::string(c.name) + " " + std::string(to_string(method)));
-      const OcpData data = straight_data(c.def, 1.0);
+      const OcpData data = straight_data(c, 1.0);
       IpoptSolver ipopt(c.def, {});
       OcpSolution reference = OcpSolution::allocate(c.def);
       ASSERT_TRUE(solve_succeeded(ipopt.solve(data, reference).status));
@@ -238,15 +262,22 @@ TEST(RtiSolver, IteratedToConvergenceReachesTheIpoptOptimumForEveryAgent) {
       for (int it = 0; it < 30; ++it) {  // Gauss-Newton SQP without shifting
         ASSERT_EQ(rti->solve(data, plan).status, SolveStatus::kConverged) << "iteration " << it;
       }
-      EXPECT_LT((plan.u - reference.u).cwiseAbs().maxCoeff(), 1e-6);
+      // Inputs to 5e-6 rad: the centralized trailer input costs 500 times less than the
+      // tractor's, so Ipopt's KKT tolerance (1e-8) pins it down less tightly (1.6e-6 rad here;
+      // the RTI no longer moves between iterations 30 and 60).
+      EXPECT_LT((plan.u - reference.u).cwiseAbs().maxCoeff(), 5e-6);
       EXPECT_LT((plan.x - reference.x).cwiseAbs().maxCoeff(), 1e-6);
     }
   }
 }
 
+/// The centralized agent with the default model.
+AgentCase centralized_case() { return agent_cases().front(); }
+
 TEST(RtiSolver, PrepareThenFeedbackEqualsSolve) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
-  const OcpData data = straight_data(def, 0.5);
+  const AgentCase ce = centralized_case();
+  const OcpDefinition& def = ce.def;
+  const OcpData data = straight_data(ce, 0.5);
   auto a = make_rti_solver(def, {});
   auto b = make_rti_solver(def, {});
   OcpSolution pa = OcpSolution::allocate(def), pb = OcpSolution::allocate(def);
@@ -265,8 +296,9 @@ TEST(RtiSolver, PrepareThenFeedbackEqualsSolve) {
 }
 
 TEST(RtiSolver, FailuresAreStatusesAndLeaveThePlanUntouched) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
-  OcpData data = straight_data(def, 3.0);
+  const AgentCase ce = centralized_case();
+  const OcpDefinition& def = ce.def;
+  OcpData data = straight_data(ce, 3.0);
   auto rti = make_rti_solver(def, {});
   OcpSolution plan = OcpSolution::allocate(def);
   ASSERT_EQ(rti->solve(data, plan).status, SolveStatus::kConverged);
@@ -283,14 +315,14 @@ TEST(RtiSolver, FailuresAreStatusesAndLeaveThePlanUntouched) {
   tight.max_qp_iterations = 1;
   auto limited = make_rti_solver(def, tight);
   OcpSolution cold = OcpSolution::allocate(def);
-  const OcpData saturating = straight_data(def, 3.0);
+  const OcpData saturating = straight_data(ce, 3.0);
   const SolveResult r = limited->solve(saturating, cold);
   EXPECT_EQ(r.status, SolveStatus::kMaxIterations);
   EXPECT_FALSE(cold.valid);
 }
 
 TEST(RtiSolver, ConstructionChecksOptionsAndSizes) {
-  const OcpDefinition def = make_centralized_ocp({}, {}, {});
+  const OcpDefinition def = centralized_case().def;
   RtiOptions bad;
   bad.max_qp_iterations = 0;
   EXPECT_EQ(testing::invalid_argument_message([&] { make_rti_solver(def, bad); }),

@@ -112,6 +112,7 @@ TEST_F(UdpLap, LapWithTheVehicleInAnotherProcessTracksLikeTheSimulation) {
   const nlohmann::json v = nlohmann::json::parse(testing::read_text(vehicle_json));
   control::ClosedLoopOptions o;
   o.scenario = control::scenario_by_name("wet-grass");
+  o.controller.model = control::prediction_model_for(o.scenario);
   const control::RunMetrics sim = control::run_closed_loop(o, nullptr).summary.metrics;
   const auto& e = v.at("errors_m");
   struct Row {

@@ -4,6 +4,7 @@
 namespace hitch::control {
 
 CentralizedController::CentralizedController(const HorizonOptions& horizon,
+                                             const PredictionModelOptions& model,
                                              const NmpcWeights& weights,
                                              const SteeringLimits& limits,
                                              const SolverFactory& solvers, const Clock* clock,
@@ -11,7 +12,8 @@ CentralizedController::CentralizedController(const HorizonOptions& horizon,
     : horizon_(horizon),
       limits_(limits),
       clock_(clock),
-      agent_(AgentId::kCentralized, make_centralized_ocp(horizon, weights, limits), solvers) {}
+      agent_(AgentId::kCentralized, make_centralized_ocp(horizon, model, weights, limits),
+             solvers) {}
 
 void CentralizedController::reset() noexcept {
   agent_.reset();
@@ -21,9 +23,11 @@ void CentralizedController::reset() noexcept {
 namespace {
 /// Estimate and references of one sample into the centralized agent's data.
 void fill_sample(const ControllerInput& in, OcpData& d) noexcept {
-  d.x0 = in.estimate;
+  d.x0.head<kStateDim>() = in.estimate;
   detail::fill_body_reference(*in.tractor_reference, d.state_ref, kXt);
   detail::fill_body_reference(*in.trailer_reference, d.state_ref, kXi);
+  detail::fill_lag_states(d, kStateDim,
+                          {in.measured_steer_rad(kDeltaT), in.measured_steer_rad(kDeltaI)});
   detail::fill_input_reference(in.measured_steer_rad(kDeltaT), d.input_ref, 0);
   detail::fill_input_reference(in.measured_steer_rad(kDeltaI), d.input_ref, 1);
 }

@@ -59,6 +59,7 @@ void hold_measured(const ControllerInput& in, const SteeringLimits& limits,
 
 void ControllerOptions::validate() const {
   horizon.validate();
+  model.validate();
   weights.validate();
   if (!(std::isfinite(limits.tractor_max_rad) && limits.tractor_max_rad > 0.0 &&
         limits.tractor_max_rad < kPi / 2)) {
@@ -99,14 +100,14 @@ std::unique_ptr<Controller> make_controller(const ControllerOptions& options,
   if (!solvers) throw std::invalid_argument("controller: empty solver factory");
   switch (options.structure) {
     case ControllerStructure::kCentralized:
-      return std::make_unique<CentralizedController>(options.horizon, options.weights,
-                                                     options.limits, solvers, clock, runner);
+      return std::make_unique<CentralizedController>(
+          options.horizon, options.model, options.weights, options.limits, solvers, clock, runner);
     case ControllerStructure::kDecentralized:
-      return std::make_unique<DecentralizedController>(options.horizon, options.weights,
-                                                       options.limits, solvers, clock, runner);
+      return std::make_unique<DecentralizedController>(
+          options.horizon, options.model, options.weights, options.limits, solvers, clock, runner);
     case ControllerStructure::kDistributed:
-      return std::make_unique<DistributedController>(options.horizon, options.weights,
-                                                     options.limits, solvers, clock, runner);
+      return std::make_unique<DistributedController>(
+          options.horizon, options.model, options.weights, options.limits, solvers, clock, runner);
   }
   throw std::invalid_argument("controller.structure is unknown");
 }

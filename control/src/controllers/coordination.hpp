@@ -2,6 +2,8 @@
 // Helpers shared by the three coordinators: copying references and estimates into agent data,
 // collecting commands and predictions. Private to hitch::control.
 
+#include <initializer_list>
+
 #include "hitch/control/controllers/agent.hpp"
 #include "hitch/control/controllers/controller.hpp"
 #include "hitch/control/controllers/task_runner.hpp"
@@ -12,6 +14,20 @@ namespace hitch::control::detail {
 inline void fill_body_reference(const HorizonReference& ref, Eigen::MatrixXd& state_ref,
                                 int row) noexcept {
   state_ref.middleRows(row, 3) = ref.pose;
+}
+
+/// The agent's actuator lag states (model/actuator_lag.hpp), if its model has them: rows
+/// `first`, `first` + 1, ... of x0 and of every state_ref column take `measured` (the
+/// measured angles, in the order of the model's lag states). No-op for a model without them.
+inline void fill_lag_states(OcpData& d, int first,
+                            std::initializer_list<double> measured) noexcept {
+  if (d.x0.size() <= first) return;
+  int row = first;
+  for (double angle : measured) {
+    d.x0(row) = angle;
+    d.state_ref.row(row).setConstant(angle);
+    ++row;
+  }
 }
 
 /// u_ref over the horizon = the last measured steering angle(s) (paper, eq. 10).

@@ -4,6 +4,7 @@
 namespace hitch::control {
 
 DecentralizedController::DecentralizedController(const HorizonOptions& horizon,
+                                                 const PredictionModelOptions& model,
                                                  const NmpcWeights& weights,
                                                  const SteeringLimits& limits,
                                                  const SolverFactory& solvers, const Clock* clock,
@@ -13,9 +14,9 @@ DecentralizedController::DecentralizedController(const HorizonOptions& horizon,
       clock_(clock),
       runner_(runner),
       tractor_(AgentId::kDecentralizedTractor,
-               make_decentralized_tractor_ocp(horizon, weights, limits), solvers),
+               make_decentralized_tractor_ocp(horizon, model, weights, limits), solvers),
       trailer_(AgentId::kDecentralizedTrailer,
-               make_decentralized_trailer_ocp(horizon, weights, limits), solvers) {}
+               make_decentralized_trailer_ocp(horizon, model, weights, limits), solvers) {}
 
 void DecentralizedController::reset() noexcept {
   tractor_.reset();
@@ -26,11 +27,13 @@ void DecentralizedController::reset() noexcept {
 namespace {
 /// Estimates and references of one sample into the two agents' data.
 void fill_sample(const ControllerInput& in, OcpData& t, OcpData& i) noexcept {
-  t.x0 = in.estimate.segment<3>(kXt);
+  t.x0.head<3>() = in.estimate.segment<3>(kXt);
   detail::fill_body_reference(*in.tractor_reference, t.state_ref, 0);
+  detail::fill_lag_states(t, 3, {in.measured_steer_rad(kDeltaT)});
   detail::fill_input_reference(in.measured_steer_rad(kDeltaT), t.input_ref, 0);
-  i.x0 = in.estimate.segment<3>(kXi);
+  i.x0.head<3>() = in.estimate.segment<3>(kXi);
   detail::fill_body_reference(*in.trailer_reference, i.state_ref, 0);
+  detail::fill_lag_states(i, 3, {in.measured_steer_rad(kDeltaI)});
   detail::fill_input_reference(in.measured_steer_rad(kDeltaI), i.input_ref, 0);
 }
 }  // namespace

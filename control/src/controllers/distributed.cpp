@@ -4,6 +4,7 @@
 namespace hitch::control {
 
 DistributedController::DistributedController(const HorizonOptions& horizon,
+                                             const PredictionModelOptions& model,
                                              const NmpcWeights& weights,
                                              const SteeringLimits& limits,
                                              const SolverFactory& solvers, const Clock* clock,
@@ -12,10 +13,10 @@ DistributedController::DistributedController(const HorizonOptions& horizon,
       limits_(limits),
       clock_(clock),
       runner_(runner),
-      tractor_(AgentId::kDistributedTractor, make_distributed_tractor_ocp(horizon, weights, limits),
-               solvers),
-      trailer_(AgentId::kDistributedTrailer, make_distributed_trailer_ocp(horizon, weights, limits),
-               solvers) {}
+      tractor_(AgentId::kDistributedTractor,
+               make_distributed_tractor_ocp(horizon, model, weights, limits), solvers),
+      trailer_(AgentId::kDistributedTrailer,
+               make_distributed_trailer_ocp(horizon, model, weights, limits), solvers) {}
 
 void DistributedController::reset() noexcept {
   tractor_.reset();
@@ -27,13 +28,16 @@ namespace {
 /// Estimates and references of one sample into the two agents' data: the cooperative tractor
 /// (eq. 29) sees the full state, the independent trailer (eq. 31) (x_i, y_i, psi_i, psi_t).
 void fill_sample(const ControllerInput& in, OcpData& t, OcpData& i) noexcept {
-  t.x0 = in.estimate;
+  const double delta_t = in.measured_steer_rad(kDeltaT), delta_i = in.measured_steer_rad(kDeltaI);
+  t.x0.head<kStateDim>() = in.estimate;
   detail::fill_body_reference(*in.tractor_reference, t.state_ref, kXt);
   detail::fill_body_reference(*in.trailer_reference, t.state_ref, kXi);
+  detail::fill_lag_states(t, kStateDim, {delta_t, delta_i});
   detail::fill_input_reference(in.measured_steer_rad(kDeltaT), t.input_ref, 0);
-  i.x0 << in.estimate.segment<3>(kXi), in.estimate(kPsiT);
+  i.x0.head<4>() << in.estimate.segment<3>(kXi), in.estimate(kPsiT);
   detail::fill_body_reference(*in.trailer_reference, i.state_ref, 0);
   i.state_ref.row(3) = in.tractor_reference->pose.row(2);  // zero weight; kept meaningful
+  detail::fill_lag_states(i, 4, {delta_i, delta_t});
   detail::fill_input_reference(in.measured_steer_rad(kDeltaI), i.input_ref, 0);
 }
 }  // namespace

@@ -32,8 +32,8 @@ void MheOptions::validate() const {
   require(positive(prior_slip_sigma), "prior_slip_sigma", "finite and > 0");
   require(steer_hold == MheSteerHold::kTrapezoidal || steer_hold == MheSteerHold::kZeroOrder,
           "steer_hold", "kTrapezoidal or kZeroOrder");
-  require(model == MheModel::kExactChain || model == MheModel::kPaperModel, "model",
-          "kExactChain or kPaperModel");
+  require(model == PredictionKinematics::kSteeredAxle || model == PredictionKinematics::kPaper,
+          "model", "kSteeredAxle or kPaper");
   require(solver == MheSolverKind::kRti || solver == MheSolverKind::kIpopt, "solver",
           "kRti or kIpopt");
   require(gn_iterations >= 1, "gn_iterations", ">= 1");

@@ -18,15 +18,15 @@ using Integrator = Rk4<SlipAsInputDynamics>;  // the exact chain (slip_model.hpp
 using PaperIntegrator = Rk4<SlipAsInputPaperDynamics>;
 
 /// One RK4 step of the estimator's model (MheOptions::model), with or without Jacobians.
-State step_model(MheModel model, const State& x, const SlipVec& p, const Input& u,
+State step_model(PredictionKinematics model, const State& x, const SlipVec& p, const Input& u,
                  const ModelParameters& m, double dt_s) noexcept {
-  return model == MheModel::kExactChain ? Integrator::step(x, p, u, m, dt_s, 1)
-                                        : PaperIntegrator::step(x, p, u, m, dt_s, 1);
+  return model == PredictionKinematics::kSteeredAxle ? Integrator::step(x, p, u, m, dt_s, 1)
+                                                     : PaperIntegrator::step(x, p, u, m, dt_s, 1);
 }
-void step_model_with_jacobians(MheModel model, const State& x, const SlipVec& p, const Input& u,
-                               const ModelParameters& m, double dt_s, State& x_next,
+void step_model_with_jacobians(PredictionKinematics model, const State& x, const SlipVec& p,
+                               const Input& u, const ModelParameters& m, double dt_s, State& x_next,
                                Integrator::StateJac& a, Integrator::InputJac& b) noexcept {
-  if (model == MheModel::kExactChain) {
+  if (model == PredictionKinematics::kSteeredAxle) {
     Integrator::step_with_jacobians(x, p, u, m, dt_s, 1, x_next, a, b);
   } else {
     PaperIntegrator::step_with_jacobians(x, p, u, m, dt_s, 1, x_next, a, b);

@@ -4,59 +4,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "hitch/control/model/rk4.hpp"
-
 namespace hitch::control {
 
 namespace {
-
-template <class Dyn>
-class Rk4OcpModel final : public OcpModel {
- public:
-  using I = Rk4<Dyn>;
-  Rk4OcpModel(double dt_s, int substeps) : dt_s_(dt_s), substeps_(substeps) {}
-  int state_dim() const noexcept override { return Dyn::kNx; }
-  int input_dim() const noexcept override { return Dyn::kNu; }
-  int parameter_dim() const noexcept override { return Dyn::kNp; }
-  double dt_s() const noexcept override { return dt_s_; }
-
-  void step(const double* x, const double* u, const double* p, const ModelParameters& m,
-            double* x_next) const noexcept override {
-    Eigen::Map<typename I::StateVec>{x_next} =
-        I::step(Eigen::Map<const typename I::StateVec>(x),
-                Eigen::Map<const typename I::InputVec>(u), params(p), m, dt_s_, substeps_);
-  }
-  void step_with_jacobians(const double* x, const double* u, const double* p,
-                           const ModelParameters& m, double* x_next, double* a,
-                           double* b) const noexcept override {
-    typename I::StateVec xn;
-    typename I::StateJac aa;
-    typename I::InputJac bb;
-    I::step_with_jacobians(Eigen::Map<const typename I::StateVec>(x),
-                           Eigen::Map<const typename I::InputVec>(u), params(p), m, dt_s_,
-                           substeps_, xn, aa, bb);
-    Eigen::Map<typename I::StateVec>{x_next} = xn;
-    Eigen::Map<typename I::StateJac>{a} = aa;
-    Eigen::Map<typename I::InputJac>{b} = bb;
-  }
-  void weighted_hessian(const double* x, const double* u, const double* p, const ModelParameters& m,
-                        const double* lambda, double* hess) const noexcept override {
-    typename I::Hessian h;
-    I::weighted_hessian(Eigen::Map<const typename I::StateVec>(x),
-                        Eigen::Map<const typename I::InputVec>(u), params(p), m, dt_s_, substeps_,
-                        Eigen::Map<const typename I::StateVec>(lambda), h);
-    Eigen::Map<typename I::Hessian>{hess} = h;
-  }
-
- private:
-  static typename I::ParamVec params(const double* p) {
-    typename I::ParamVec v;
-    for (int i = 0; i < Dyn::kNp; ++i) v(i) = p[i];
-    return v;
-  }
-  double dt_s_;
-  int substeps_;
-};
 
 void require(bool ok, const char* prefix, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string(prefix) + "." + field + " " + what);
@@ -65,21 +15,6 @@ void require(bool ok, const char* prefix, const char* field, const char* what) {
 bool finite_nonneg(const Eigen::VectorXd& v) { return v.allFinite() && (v.array() >= 0.0).all(); }
 
 }  // namespace
-
-template <class Dyn>
-std::shared_ptr<const OcpModel> make_rk4_model(double dt_s, int substeps) {
-  if (!(std::isfinite(dt_s) && dt_s > 0.0)) {
-    throw std::invalid_argument("ocp.dt_s must be finite and > 0");
-  }
-  if (substeps < 1) throw std::invalid_argument("ocp.integrator_substeps must be >= 1");
-  return std::make_shared<Rk4OcpModel<Dyn>>(dt_s, substeps);
-}
-
-template std::shared_ptr<const OcpModel> make_rk4_model<FullDynamics>(double, int);
-template std::shared_ptr<const OcpModel> make_rk4_model<TractorDynamics>(double, int);
-template std::shared_ptr<const OcpModel> make_rk4_model<DecoupledTrailerDynamics>(double, int);
-template std::shared_ptr<const OcpModel> make_rk4_model<CooperativeDynamics>(double, int);
-template std::shared_ptr<const OcpModel> make_rk4_model<IndependentTrailerDynamics>(double, int);
 
 void OcpDefinition::validate(const char* prefix) const {
   require(model != nullptr, prefix, "model", "must be set");
@@ -103,6 +38,7 @@ OcpData OcpData::allocate(const OcpDefinition& def) {
   d.state_ref = Eigen::MatrixXd::Zero(def.nx(), n + 1);
   d.input_ref = Eigen::MatrixXd::Zero(def.nu(), n);
   d.stage_params = Eigen::MatrixXd::Zero(def.np(), n);
+  d.model = def.parameters;
   return d;
 }
 

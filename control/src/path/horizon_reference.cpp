@@ -66,6 +66,11 @@ void BodyReferenceTracker::reset_at(double s_m) noexcept {
 
 void BodyReferenceTracker::update(double x_m, double y_m, double yaw_hint_rad,
                                   HorizonReference& out) noexcept {
+  update(x_m, y_m, yaw_hint_rad, options_.speed_mps * options_.dt_s, out);
+}
+
+void BodyReferenceTracker::update(double x_m, double y_m, double yaw_hint_rad, double spacing_m,
+                                  HorizonReference& out) noexcept {
   const Path& path = *path_;
   const int n = options_.horizon_steps;
   assert(out.pose.cols() == n + 1 && out.curvature_per_m.size() == n + 1);
@@ -86,7 +91,8 @@ void BodyReferenceTracker::update(double x_m, double y_m, double yaw_hint_rad,
   out.projection = projection;
   out.progress_m = progress_m_;
 
-  const double spacing_m = options_.speed_mps * options_.dt_s;
+  if (!(std::isfinite(spacing_m) && spacing_m > 0.0))
+    spacing_m = options_.speed_mps * options_.dt_s;
   double previous_tangent_rad = 0.0;
   double yaw_rad = 0.0;
   for (int k = 0; k <= n; ++k) {

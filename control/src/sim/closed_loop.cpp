@@ -15,8 +15,7 @@ namespace {
 MheOptions estimator_options(const ClosedLoopOptions& o) {
   MheOptions m = o.estimator;
   m.sample_time_s = o.controller.horizon.dt_s;
-  m.model = o.scenario.kinematics == PlantKinematics::kPredictionModel ? MheModel::kPaperModel
-                                                                       : MheModel::kExactChain;
+  m.model = o.controller.model.kinematics;
   return m;
 }
 }  // namespace
@@ -124,8 +123,12 @@ ClosedLoopResult run_closed_loop(const ClosedLoopOptions& options, const Clock* 
     in.estimate = est.state;  // the measured yaws are not used (SPEC 5)
     in.measured_steer_rad = meas.steer_rad;
     in.slip = est.slip;
-    tractor_tracker.update(in.estimate(kXt), in.estimate(kYt), in.estimate(kPsiT), tractor_ref);
-    trailer_tracker.update(in.estimate(kXi), in.estimate(kYi), in.estimate(kPsiI), trailer_ref);
+    const double spacing_m =
+        options.reference_spacing_from_slip ? est.slip.mu * speed_mps * h.dt_s : speed_mps * h.dt_s;
+    tractor_tracker.update(in.estimate(kXt), in.estimate(kYt), in.estimate(kPsiT), spacing_m,
+                           tractor_ref);
+    trailer_tracker.update(in.estimate(kXi), in.estimate(kYi), in.estimate(kPsiI), spacing_m,
+                           trailer_ref);
     in.tractor_reference = &tractor_ref;
     in.trailer_reference = &trailer_ref;
     result.final_progress_m = tractor_ref.progress_m;

@@ -129,6 +129,19 @@ void ScenarioOptions::validate() const {
   require_positive(max_substep_s, "max_substep_s");
 }
 
+PredictionModelOptions prediction_model_for(const ScenarioOptions& scenario) {
+  PredictionModelOptions m;
+  m.kinematics = scenario.kinematics == PlantKinematics::kPredictionModel
+                     ? PredictionKinematics::kPaper
+                     : PredictionKinematics::kSteeredAxle;
+  m.geometry = scenario.geometry;
+  m.speed_mps = scenario.speed_mps;
+  m.actuator_lag = !(scenario.tractor_actuator.ideal && scenario.trailer_actuator.ideal);
+  m.lag.tractor_time_constant_s = scenario.tractor_actuator.time_constant_s;
+  m.lag.trailer_time_constant_s = scenario.trailer_actuator.time_constant_s;
+  return m;
+}
+
 std::vector<std::string> scenario_names() { return {"ideal", "wet-grass", "constant-slip"}; }
 
 ScenarioOptions scenario_by_name(std::string_view name) {

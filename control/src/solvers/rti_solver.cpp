@@ -215,6 +215,9 @@ std::unique_ptr<OcpSolver> make_rti_solver(OcpDefinition definition, const RtiOp
   if (nx == 3 && nu == 1) return make_sized<3, 1>(std::move(definition), options);
   if (nx == 6 && nu == 1) return make_sized<6, 1>(std::move(definition), options);
   if (nx == 4 && nu == 1) return make_sized<4, 1>(std::move(definition), options);
+  // The same agents with their actuators' lag states (model/actuator_lag.hpp).
+  if (nx == 8 && nu == 2) return make_sized<8, 2>(std::move(definition), options);
+  if (nx == 8 && nu == 1) return make_sized<8, 1>(std::move(definition), options);
   throw std::invalid_argument("rti: no real-time solver for " + std::to_string(nx) +
                               " states and " + std::to_string(nu) + " inputs");
 }

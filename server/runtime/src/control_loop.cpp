@@ -15,7 +15,9 @@ namespace {
 RuntimeOptions validated(RuntimeOptions o) {
   o.validate();
   o.controller.horizon.dt_s = o.loop.period_s;
+  o.controller.model.speed_mps = o.speed_mps;
   o.estimator.sample_time_s = o.loop.period_s;
+  o.estimator.model = o.controller.model.kinematics;  // one model for estimator and controllers
   return o;
 }
 
@@ -229,8 +231,13 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   bool solved = false;
   if (estimator_started_ && estimator_ok_) {
     const control::State& x = e.state;
-    tractor_tracker_->update(x(control::kXt), x(control::kYt), x(control::kPsiT), tractor_ref_);
-    trailer_tracker_->update(x(control::kXi), x(control::kYi), x(control::kPsiI), trailer_ref_);
+    const double spacing_m = options_.reference_spacing_from_slip
+                                 ? e.slip.mu * options_.speed_mps * options_.loop.period_s
+                                 : options_.speed_mps * options_.loop.period_s;
+    tractor_tracker_->update(x(control::kXt), x(control::kYt), x(control::kPsiT), spacing_m,
+                             tractor_ref_);
+    trailer_tracker_->update(x(control::kXi), x(control::kYi), x(control::kPsiI), spacing_m,
+                             trailer_ref_);
     if (controller != nullptr) {
       control::ControllerInput in;
       in.estimate = x;

@@ -18,9 +18,10 @@ namespace hitch::control {
 /// CeNMPC (paper III-A): one OCP on the full model, both inputs.
 class CentralizedController final : public Controller {
  public:
-  CentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
-                        const SteeringLimits& limits, const SolverFactory& solvers,
-                        const Clock* clock, TaskRunner* runner = nullptr);
+  CentralizedController(const HorizonOptions& horizon, const PredictionModelOptions& model,
+                        const NmpcWeights& weights, const SteeringLimits& limits,
+                        const SolverFactory& solvers, const Clock* clock,
+                        TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kCentralized;
   }
@@ -46,9 +47,10 @@ class CentralizedController final : public Controller {
 /// drops the coupling term and holds the current tractor yaw estimate in beta.
 class DecentralizedController final : public Controller {
  public:
-  DecentralizedController(const HorizonOptions& horizon, const NmpcWeights& weights,
-                          const SteeringLimits& limits, const SolverFactory& solvers,
-                          const Clock* clock, TaskRunner* runner = nullptr);
+  DecentralizedController(const HorizonOptions& horizon, const PredictionModelOptions& model,
+                          const NmpcWeights& weights, const SteeringLimits& limits,
+                          const SolverFactory& solvers, const Clock* clock,
+                          TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kDecentralized;
   }
@@ -78,9 +80,10 @@ class DecentralizedController final : public Controller {
 /// (one exchange per sample, Jacobi-style, so the two solves are independent of each other).
 class DistributedController final : public Controller {
  public:
-  DistributedController(const HorizonOptions& horizon, const NmpcWeights& weights,
-                        const SteeringLimits& limits, const SolverFactory& solvers,
-                        const Clock* clock, TaskRunner* runner = nullptr);
+  DistributedController(const HorizonOptions& horizon, const PredictionModelOptions& model,
+                        const NmpcWeights& weights, const SteeringLimits& limits,
+                        const SolverFactory& solvers, const Clock* clock,
+                        TaskRunner* runner = nullptr);
   ControllerStructure structure() const noexcept override {
     return ControllerStructure::kDistributed;
   }
@@ -118,6 +121,7 @@ std::optional<SolverKind> parse_solver_kind(std::string_view name) noexcept;
 struct ControllerOptions {
   ControllerStructure structure = ControllerStructure::kCentralized;
   HorizonOptions horizon;
+  PredictionModelOptions model;
   NmpcWeights weights;
   SteeringLimits limits;
   SolverKind solver = SolverKind::kRti;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "hitch/control/model/tractor_trailer_model.hpp"
 #include "hitch/control/solvers/box_qp.hpp"
 #include "hitch/control/types.hpp"
 
@@ -18,14 +19,6 @@ enum class MheSolverKind : std::uint8_t {
   /// Ipopt on the same NLP (same variables, cost and bounds, Gauss-Newton Hessian), solved to
   /// convergence every sample. The reference; allocates inside Ipopt.
   kIpopt,
-};
-
-/// Which kinematics the estimator assumes (estimator/slip_model.hpp).
-enum class MheModel : std::uint8_t {
-  /// The geometrically exact chain with a steered trailer axle: the real vehicle. The default.
-  kExactChain,
-  /// The paper's eq. (1): only for a plant that follows eq. (1) (the `ideal` scenario).
-  kPaperModel,
 };
 
 /// How the steering angle over interval [t_k, t_k+1] is formed from the measured angles.
@@ -62,7 +55,10 @@ struct MheOptions {
   double prior_yaw_sigma_rad = deg_to_rad(5.0);  ///< > 0
   double prior_slip_sigma = 0.2;                 ///< > 0
   MheSteerHold steer_hold = MheSteerHold::kTrapezoidal;
-  MheModel model = MheModel::kExactChain;
+  /// The kinematics the estimator assumes (estimator/slip_model.hpp): the steered-axle chain
+  /// of the real vehicle, or eq. (1) for a plant that follows it (the `ideal` scenario). The
+  /// runtime sets it to the controllers' choice, so that both predict with the same model.
+  PredictionKinematics model = PredictionKinematics::kSteeredAxle;
   MheSolverKind solver = MheSolverKind::kRti;
   /// Gauss-Newton iterations per sample (RTI: 1). More re-linearise inside feedback(). >= 1.
   int gn_iterations = 1;

@@ -41,9 +41,6 @@ class OcpModel {
                                 double* hess) const noexcept = 0;
 };
 
-/// Makes the RK4 discretisation of agent model `Dyn` with step dt_s split into substeps.
-template <class Dyn>
-std::shared_ptr<const OcpModel> make_rk4_model(double dt_s, int substeps);
 
 /// Constant definition of one agent's OCP. Validated once by validate().
 struct OcpDefinition {
@@ -54,6 +51,9 @@ struct OcpDefinition {
   Eigen::VectorXd terminal_weight;  ///< diag(S), nx, >= 0
   Eigen::VectorXd input_min;        ///< nu, rad
   Eigen::VectorXd input_max;        ///< nu, rad
+  /// The model's constant parameters (geometry, speed, actuator lag); OcpData::allocate starts
+  /// from them and the controllers update the slip estimate every sample.
+  ModelParameters parameters;
 
   int nx() const noexcept { return model->state_dim(); }
   int nu() const noexcept { return model->input_dim(); }

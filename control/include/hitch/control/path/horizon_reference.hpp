@@ -63,6 +63,13 @@ class BodyReferenceTracker {
   /// Runs every control step: no allocation, no throw, no I/O. Precondition: `out` was built with
   /// options().horizon_steps (checked by assert in debug builds).
   void update(double x_m, double y_m, double yaw_hint_rad, HorizonReference& out) noexcept;
+  /// The same with the points spaced spacing_m (m) apart instead of speed_mps * dt_s: the
+  /// distance the body is expected to cover per sample, e.g. mu_hat v Ts with the estimated
+  /// longitudinal slip, so that the horizon's references are where the vehicle can be at each
+  /// step (with v Ts they run ahead by (1 - mu) v Ts per step and pull the vehicle inwards on
+  /// curves). A non-finite or non-positive spacing_m uses speed_mps * dt_s.
+  void update(double x_m, double y_m, double yaw_hint_rad, double spacing_m,
+              HorizonReference& out) noexcept;
 
   /// The validated options.
   [[nodiscard]] const HorizonReferenceOptions& options() const noexcept { return options_; }

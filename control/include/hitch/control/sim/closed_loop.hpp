@@ -22,7 +22,10 @@ struct ClosedLoopOptions {
   double laps = 1.0;                 ///< Stop when the tractor has covered laps * path length.
   ControllerOptions controller;      ///< Structure, horizon, weights, solver.
   std::shared_ptr<const Path> path;  ///< Null: the default figure-8 (SPEC 3).
-  double start_s_m = 5.0;  ///< Tractor starts on the path at this arc length, aligned with it.
+  double start_s_m = 5.0;
+  /// Space the horizon references mu_hat v Ts apart (the estimated slip) instead of v Ts.
+  bool reference_spacing_from_slip =
+      true;  ///< Tractor starts on the path at this arc length, aligned with it.
   /// The moving horizon estimator that gives the controllers their state and slip estimate
   /// from the GNSS positions and measured steering angles (yaws are not measured, SPEC 5). Its
   /// sample_time_s is replaced by controller.horizon.dt_s (it runs at the control rate) and

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hitch/control/ocp/agent_ocps.hpp"
 #include "hitch/control/types.hpp"
 
 namespace hitch::control {
@@ -81,6 +82,12 @@ struct ScenarioOptions {
 /// docs/plant-model.md. Throws std::invalid_argument("unknown scenario 'x' (known: ideal,
 /// wet-grass, constant-slip)") for any other name.
 ScenarioOptions scenario_by_name(std::string_view name);
+
+/// The prediction model of a controller that knows this simulated vehicle: its kinematics (eq. 1
+/// for kPredictionModel, the steered-axle chain for kExactChain), geometry and speed, and its
+/// actuators' lag as states with their time constants unless both actuators are ideal. What the
+/// offline commands predict with by default (the plant's slip, noise and bumps stay unknown).
+PredictionModelOptions prediction_model_for(const ScenarioOptions& scenario);
 
 /// Names accepted by scenario_by_name(), in a fixed order: ideal, wet-grass, constant-slip.
 std::vector<std::string> scenario_names();

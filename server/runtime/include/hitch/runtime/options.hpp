@@ -98,6 +98,11 @@ struct RuntimeOptions {
   /// Nominal forward speed v of the models and the reference, m/s (the operator drives; the
   /// speed is not on the bus in this design). > 0.
   double speed_mps = 1.0;
+  /// Space the horizon's reference points mu_hat v Ts apart, with the estimated longitudinal
+  /// slip mu_hat, so that they are where the vehicle can be at each step (true, the default), or
+  /// v Ts apart (false: then they run ahead by (1 - mu) v Ts per step and pull the vehicle
+  /// inwards on curves).
+  bool reference_spacing_from_slip = true;
   /// The path to follow in field east/north metres; null = the default figure-8 (SPEC 3).
   std::shared_ptr<const control::Path> path;
   vio::GeodeticPoint field_origin = vio::kDefaultFieldOrigin;
