@@ -496,8 +496,9 @@ void visit_schema(V& v, C& c) {
              &table_name<kReferenceSpacings>, {true, false});
     v.section("model", [&] {
       auto& m = k.model;
-      v.choice("kinematics", m.kinematics, &table_parse<kKinematics>, &table_name<kKinematics>,
-               {control::PredictionKinematics::kSteeredAxle, control::PredictionKinematics::kPaper});
+      v.choice(
+          "kinematics", m.kinematics, &table_parse<kKinematics>, &table_name<kKinematics>,
+          {control::PredictionKinematics::kSteeredAxle, control::PredictionKinematics::kPaper});
       v.flag("actuator_lag", m.actuator_lag);
       v.number("tractor_time_constant_s", m.lag.tractor_time_constant_s, kUpToTenSeconds);
       v.number("trailer_time_constant_s", m.lag.trailer_time_constant_s, kUpToTenSeconds);

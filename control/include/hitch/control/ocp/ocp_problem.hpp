@@ -41,7 +41,6 @@ class OcpModel {
                                 double* hess) const noexcept = 0;
 };
 
-
 /// Constant definition of one agent's OCP. Validated once by validate().
 struct OcpDefinition {
   std::shared_ptr<const OcpModel> model;
