@@ -3,6 +3,7 @@
 add_library(hitch_control
   src/path/path.cpp
   src/path/figure_eight.cpp
+  src/path/headland_pattern.cpp
   src/path/horizon_reference.cpp
   src/sim/random.cpp
   src/sim/scenario.cpp

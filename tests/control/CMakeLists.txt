@@ -1,6 +1,6 @@
 set(control_tests test_model test_path test_reference test_plant test_ocp test_ipopt_solver
     test_controllers test_metrics test_closed_loop test_box_qp
-    test_estimator)
+    test_estimator test_headland_pattern)
 foreach(t IN LISTS control_tests)
   hitch_add_test(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE hitch::control)
