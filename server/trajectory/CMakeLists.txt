@@ -6,8 +6,8 @@ add_library(hitch::trajectory ALIAS hitch_trajectory)
 target_sources(
   hitch_trajectory
   PRIVATE src/problems.cpp src/bounded_json.cpp src/json_values.cpp src/json_formats.cpp
-          src/geojson_format.cpp src/csv_format.cpp src/geometry_checks.cpp
-          src/canonical.cpp src/export.cpp src/detect_format.cpp src/import.cpp)
+          src/geojson_format.cpp src/csv_format.cpp src/geometry_checks.cpp src/vertex_turns.cpp
+          src/shape_fit.cpp src/canonical.cpp src/export.cpp src/detect_format.cpp src/import.cpp)
 target_compile_features(hitch_trajectory PUBLIC cxx_std_20)
 target_include_directories(hitch_trajectory
                            PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -108,7 +108,9 @@ TEST(TrajectoryLimits, TheLargestAcceptedUploadIsImportedInLinearTime) {
   EXPECT_NEAR(result.trajectory->max_abs_curvature_per_m, 0.05, 1e-6);
   EXPECT_NEAR(result.trajectory->length_m, 2.0 * control::kPi * 20.0, 1e-4);
   EXPECT_EQ(result.trajectory->preview_m.size(), kMaxPreviewPoints);
-  EXPECT_LT(elapsed_s, 2.0);
+  // Points this dense make every vertex look at 128 points either way (the vertex rule's
+  // bound): about 1 s. Quadratic work would take minutes.
+  EXPECT_LT(elapsed_s, 5.0);
 }
 
 TEST(TrajectoryLimits, ManyBadPointsAreReportedWorstFirstAndCounted) {

@@ -134,22 +134,32 @@ TEST(TrajectoryRejections, CurvatureBeyondTheTractorsSteering) {
                   Format::kJsonSegments, "curvature_too_high", 1,
                   {"segment 1 (arc)", "curvature 0.667 1/m exceeds 0.500 1/m",
                    "radius 1.50 m < 2.00 m", "the tractor steers at most 35 deg at 1.4 m"});
-  // A sharp corner of a polyline: 90 deg at (10, 0) between 0.5 m edges.
+  // A sharp corner of a polyline: 90 deg at (10, 0) between legs of 10 m and 3 m, each sampled
+  // every 0.5 m. Rounded within half of the 3 m leg: radius 1.5 m + 0.05 m (shape_tolerance_m).
   std::vector<Eigen::Vector2d> corner;
   for (int i = 0; i <= 20; ++i) corner.emplace_back(0.5 * i, 0.0);
-  for (int i = 1; i <= 10; ++i) corner.emplace_back(10.0, 0.5 * i);
+  for (int i = 1; i <= 6; ++i) corner.emplace_back(10.0, 0.5 * i);
   const std::string body = testing::points_json(corner, false);
   expect_rejected(body, Format::kJsonPoints, "curvature_too_high", 20,
-                  {"point 20 (x 10.00, y 0.00)", "curvature 2.828 1/m", "turns 90.0 deg left"});
-  // A hairpin: the circle through the three points is huge, the turn is not.
+                  {"point 20 (x 10.00, y 0.00): turns 90.0 deg left between legs of 10.00 m and "
+                   "3.00 m; rounding it within half of the shorter leg needs a radius of 1.55 m, "
+                   "less than 2.00 m (curvature 0.645 1/m exceeds 0.500 1/m; the tractor steers "
+                   "at most 35 deg at 1.4 m wheelbase)"});
+  // The same corner with 5 m legs can be rounded with a radius of 2.55 m.
+  for (int i = 7; i <= 10; ++i) corner.emplace_back(10.0, 0.5 * i);
+  const ImportResult rounded =
+      import_trajectory(testing::points_json(corner, false), Format::kJsonPoints, {});
+  ASSERT_TRUE(rounded.ok()) << dump(rounded);
+  EXPECT_NEAR(rounded.trajectory->max_abs_curvature_per_m, 1.0 / 2.55, 1e-9);
+  // A hairpin: only a circle of about tau could turn back within its legs.
   expect_rejected(R"({"points": [[0, 0], [5, 0], [2.5, 0.3], [0, 0.6]]})", Format::kJsonPoints,
-                  "curvature_too_high", 1, {"hairpin"});
-  // A loop checks its wrap-around vertices: point 0 is the corner of this open-looking square.
+                  "curvature_too_high", 1, {"turns 173.2 deg left (it turns back: a hairpin"});
+  // A loop checks its wrap-around vertices: point 0 is a corner of this 3 m square.
   std::vector<Eigen::Vector2d> square_points;
-  for (int i = 0; i < 40; ++i) square_points.emplace_back(0.5 * i, 0.0);
-  for (int i = 0; i < 40; ++i) square_points.emplace_back(20.0, 0.5 * i);
-  for (int i = 0; i < 40; ++i) square_points.emplace_back(20.0 - 0.5 * i, 20.0);
-  for (int i = 0; i < 40; ++i) square_points.emplace_back(0.0, 20.0 - 0.5 * i);
+  for (int i = 0; i < 6; ++i) square_points.emplace_back(0.5 * i, 0.0);
+  for (int i = 0; i < 6; ++i) square_points.emplace_back(3.0, 0.5 * i);
+  for (int i = 0; i < 6; ++i) square_points.emplace_back(3.0 - 0.5 * i, 3.0);
+  for (int i = 0; i < 6; ++i) square_points.emplace_back(0.0, 3.0 - 0.5 * i);
   const std::string loop = testing::points_json(square_points, true);
   const ImportResult square = import_trajectory(loop, Format::kJsonPoints, {});
   ASSERT_EQ(square.problems.size(), 4u) << dump(square);

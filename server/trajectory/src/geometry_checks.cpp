@@ -5,14 +5,12 @@
 #include <string>
 #include <utility>
 
+#include "vertex_turns.hpp"
+
 namespace hitch::trajectory::detail {
 namespace {
 
 constexpr double kPi = control::kPi;
-
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
-  return a.x() * b.y() - a.y() * b.x();
-}
 
 double rad(double deg) noexcept { return deg * kPi / 180.0; }
 double deg(double rad) noexcept { return rad * 180.0 / kPi; }
@@ -80,10 +78,44 @@ void check_extent(const Eigen::Vector2d& p, const std::string& what, std::size_t
 }
 
 struct Offender {
-  double abs_curvature_per_m = 0.0;
-  double turn_deg = 0.0;
-  std::size_t index = 0;
+  VertexTurn turn;
+  std::size_t index = 0;  ///< The point.
 };
+
+/// The worst first: by curvature, then by index.
+void sort_worst_first(std::vector<Offender>& offenders) {
+  std::sort(offenders.begin(), offenders.end(), [](const Offender& a, const Offender& b) {
+    if (a.turn.curvature_per_m != b.turn.curvature_per_m) {
+      return a.turn.curvature_per_m > b.turn.curvature_per_m;
+    }
+    return a.index < b.index;
+  });
+}
+
+std::string leg_text(double leg_m, bool capped) {
+  return (capped ? "at least " : "") + fixed(leg_m, 2) + " m";
+}
+
+/// "turns 90.0 deg left between legs of 40.00 m and 3.00 m; rounding it within half of the
+/// shorter leg needs a radius of 1.55 m, less than 2.00 m (curvature 0.645 1/m exceeds 0.500 1/m;
+/// the tractor steers at most 35 deg at 1.4 m wheelbase)"
+std::string vertex_text(const VertexTurn& turn, const ImportOptions& options) {
+  const double turn_deg = deg(turn.turn_rad);
+  const double limit = options.max_curvature_per_m;
+  const auto [radius, min_radius] = fixed_pair(turn.radius_m, 1.0 / limit, 2);
+  const auto [curvature, max_curvature] = fixed_pair(turn.curvature_per_m, limit, 3);
+  std::string text =
+      "turns " + fixed(std::abs(turn_deg), 1) + " deg " + (turn_deg > 0.0 ? "left" : "right");
+  if (std::abs(turn_deg) > 120.0) text += " (it turns back: a hairpin or a reversal)";
+  text += " between legs of " + leg_text(turn.back_leg_m, turn.back_capped) + " and " +
+          leg_text(turn.ahead_leg_m, turn.ahead_capped) +
+          (turn.fitted ? "; following the circle that its points follow needs a radius of "
+                       : "; rounding it within half of the shorter leg needs a radius of ") +
+          radius + " m, less than " + min_radius + " m (curvature " + curvature + " 1/m exceeds " +
+          max_curvature + " 1/m";
+  if (!options.curvature_limit_reason.empty()) text += "; " + options.curvature_limit_reason;
+  return text + ")";
+}
 
 }  // namespace
 
@@ -141,48 +173,21 @@ bool check_points(ParsedTrajectory& parsed, bool closed, const ImportOptions& op
   }
   std::vector<Offender> offenders;
   max_abs_curvature_per_m = 0.0;
+  const Polyline line(p, closed);
   for (std::size_t i = closed ? 0 : 1; i < (closed ? n : n - 1); ++i) {
     const std::size_t prev = (i + n - 1) % n;
-    const std::size_t next = (i + 1) % n;
     if (any_short && (short_edge[prev] || short_edge[i])) continue;  // reported as too_close
-    const Eigen::Vector2d ab = p[i] - p[prev];
-    const Eigen::Vector2d bc = p[next] - p[i];
-    const double denominator = ab.norm() * bc.norm() * (p[next] - p[prev]).norm();
-    // As Path::from_polyline computes it (0 when degenerate).
-    const double menger =
-        denominator > 0.0 ? 2.0 * cross(ab, p[next] - p[prev]) / denominator : 0.0;
-    const double turn_deg = deg(std::atan2(cross(ab, bc), ab.dot(bc)));
-    max_abs_curvature_per_m = std::max(max_abs_curvature_per_m, std::abs(menger));
-    if (std::abs(menger) > options.max_curvature_per_m || std::abs(turn_deg) > kMaxVertexTurnDeg) {
-      offenders.push_back(Offender{std::abs(menger), turn_deg, i});
-    }
+    // The exact value matters only for offenders and for the maximum.
+    const VertexTurn turn =
+        vertex_turn(line, i, options.shape_tolerance_m,
+                    std::min(max_abs_curvature_per_m, options.max_curvature_per_m));
+    max_abs_curvature_per_m = std::max(max_abs_curvature_per_m, turn.curvature_per_m);
+    if (turn.curvature_per_m > options.max_curvature_per_m) offenders.push_back({turn, i});
   }
-  // The worst first: by turn beyond kMaxVertexTurnDeg, then by curvature.
-  std::sort(offenders.begin(), offenders.end(), [](const Offender& a, const Offender& b) {
-    const bool a_turn = std::abs(a.turn_deg) > kMaxVertexTurnDeg;
-    const bool b_turn = std::abs(b.turn_deg) > kMaxVertexTurnDeg;
-    if (a_turn != b_turn) return a_turn;
-    if (a_turn) return std::abs(a.turn_deg) > std::abs(b.turn_deg);
-    if (a.abs_curvature_per_m != b.abs_curvature_per_m) {
-      return a.abs_curvature_per_m > b.abs_curvature_per_m;
-    }
-    return a.index < b.index;
-  });
+  sort_worst_first(offenders);
   for (const Offender& o : offenders) {
-    const std::string turn = "the path turns " + fixed(std::abs(o.turn_deg), 1) + " deg " +
-                             (o.turn_deg > 0.0 ? "left" : "right") + " here";
-    if (std::abs(o.turn_deg) > kMaxVertexTurnDeg) {
-      problems.add("curvature_too_high",
-                   describe_point(parsed, o.index) + ": " + turn + ", more than " +
-                       fixed(kMaxVertexTurnDeg, 0) +
-                       " deg between neighbouring points (a hairpin or a reversal)",
-                   o.index);
-    } else {
-      problems.add("curvature_too_high",
-                   describe_point(parsed, o.index) + ": " +
-                       curvature_text(o.abs_curvature_per_m, options) + "; " + turn,
-                   o.index);
-    }
+    problems.add("curvature_too_high",
+                 describe_point(parsed, o.index) + ": " + vertex_text(o.turn, options), o.index);
   }
   return problems.empty();
 }
@@ -214,25 +219,38 @@ bool check_segments(const ParsedTrajectory& parsed, bool closed, const ImportOpt
                      " m (min_spacing_m)",
                  i);
   };
+  const auto length_of = [&](std::size_t i) {
+    return s[i].arc ? s[i].radius_m * std::abs(rad(s[i].sweep_deg))
+                    : (s[i].end_m - s[i].start_m).norm();
+  };
   max_abs_curvature_per_m = 0.0;
-  std::vector<std::pair<double, std::size_t>> offenders;  // (curvature, index)
+  struct SegmentOffender {
+    double curvature_per_m = 0.0;
+    std::size_t index = 0;
+    std::string message;
+  };
+  std::vector<SegmentOffender> offenders;
   for (std::size_t i = 0; i < n; ++i) {
     const SegmentSpec& seg = s[i];
     if (seg.arc) {
       const Eigen::Vector2d far = farthest_on_arc(seg);
       check_extent(far, name(i) + " at " + point_text(far), i, options, problems);
-      const double length_m = seg.radius_m * std::abs(rad(seg.sweep_deg));
+      const double length_m = length_of(i);
       if (length_m < options.min_spacing_m) {
         too_short(i, length_m);
       }
       const double curvature = 1.0 / seg.radius_m;
       max_abs_curvature_per_m = std::max(max_abs_curvature_per_m, curvature);
-      if (curvature > options.max_curvature_per_m) offenders.emplace_back(curvature, i);
+      if (curvature > options.max_curvature_per_m) {
+        offenders.push_back({curvature, i,
+                             name(i) + ", radius " + fixed(seg.radius_m, 2) +
+                                 " m: " + curvature_text(curvature, options)});
+      }
     } else {
       check_extent(seg.start_m, name(i) + " start " + point_text(seg.start_m), i, options,
                    problems);
       check_extent(seg.end_m, name(i) + " end " + point_text(seg.end_m), i, options, problems);
-      const double length_m = (seg.end_m - seg.start_m).norm();
+      const double length_m = length_of(i);
       if (length_m < options.min_spacing_m) {
         too_short(i, length_m);
       }
@@ -262,15 +280,25 @@ bool check_segments(const ParsedTrajectory& parsed, bool closed, const ImportOpt
                        fixed(options.max_joint_angle_deg, 2) +
                        " deg, max_joint_angle_deg): a corner has unbounded curvature",
                    next);
+      continue;
+    }
+    // A joint within max_joint_angle_deg is still a corner: the vertex rule, with the two
+    // segments as its legs.
+    const VertexTurn turn =
+        corner_turn(rad(angle_deg), length_of(i), length_of(next), options.shape_tolerance_m);
+    max_abs_curvature_per_m = std::max(max_abs_curvature_per_m, turn.curvature_per_m);
+    if (turn.curvature_per_m > options.max_curvature_per_m) {
+      offenders.push_back({turn.curvature_per_m, next,
+                           "the joint of " + name(i) + " and " + name(next) + loop + " " +
+                               vertex_text(turn, options)});
     }
   }
-  std::sort(offenders.begin(), offenders.end(),
-            [](const auto& a, const auto& b) { return a.first > b.first; });
-  for (const auto& [curvature, i] : offenders) {
-    problems.add("curvature_too_high",
-                 name(i) + ", radius " + fixed(s[i].radius_m, 2) +
-                     " m: " + curvature_text(curvature, options),
-                 i);
+  std::sort(offenders.begin(), offenders.end(), [](const auto& a, const auto& b) {
+    if (a.curvature_per_m != b.curvature_per_m) return a.curvature_per_m > b.curvature_per_m;
+    return a.index < b.index;
+  });
+  for (SegmentOffender& o : offenders) {
+    problems.add("curvature_too_high", std::move(o.message), o.index);
   }
   return problems.empty();
 }

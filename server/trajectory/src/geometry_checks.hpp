@@ -9,22 +9,19 @@
 
 namespace hitch::trajectory::detail {
 
-/// A polyline vertex turning by more than this is rejected whatever its Menger curvature: past
-/// 90 deg the circle through a vertex and its neighbours no longer describes the path (a hairpin
-/// a -> b -> c with c between a and b has a huge circumradius, i.e. a small Menger curvature).
-inline constexpr double kMaxVertexTurnDeg = 90.0;
-
 /// Points: drops a closed polyline's repeated start (the last point within min_spacing_m of
 /// the first), then checks the count, out_of_field, too_close (consecutive points, and the
-/// closing edge of a loop) and the curvature at every vertex (both ends of an open polyline
-/// excepted; every vertex of a loop): the signed Menger curvature of Path::from_polyline and the
-/// turn angle (kMaxVertexTurnDeg). Sets max_abs_curvature_per_m (over checked vertices).
+/// closing edge of a loop) and the curvature the vehicle must drive at every vertex (both ends of
+/// an open polyline excepted; every vertex of a loop), by the rule of vertex_turns.hpp. Sets
+/// max_abs_curvature_per_m: the largest of those curvatures (over checked vertices).
 bool check_points(ParsedTrajectory& parsed, bool closed, const ImportOptions& options,
                   ProblemList& problems, double& max_abs_curvature_per_m);
 
 /// Segments: checks the count, out_of_field (the farthest point of each arc), too_close
 /// (segments shorter than min_spacing_m), curvature (1 / radius of arcs), discontinuous (joints
-/// further apart than kSegmentJoinTolerance_m, the loop's closing joint included) and kink.
+/// further apart than kSegmentJoinTolerance_m, the loop's closing joint included), kink, and
+/// the curvature of the joints within max_joint_angle_deg by the vertex rule (vertex_turns.hpp,
+/// the two segments as legs). Sets max_abs_curvature_per_m: the largest of those curvatures.
 bool check_segments(const ParsedTrajectory& parsed, bool closed, const ImportOptions& options,
                     ProblemList& problems, double& max_abs_curvature_per_m);
 

@@ -156,6 +156,9 @@ void ImportOptions::validate() const {
     invalid("max_curvature_per_m", "must be finite and > 0");
   }
   if (!finite_positive(max_extent_m)) invalid("max_extent_m", "must be finite and > 0");
+  if (!std::isfinite(shape_tolerance_m) || shape_tolerance_m < 0.0 || shape_tolerance_m > 0.5) {
+    invalid("shape_tolerance_m", "must be within 0..0.5 m");
+  }
   if (!finite_positive(max_coordinate_abs_m) || max_coordinate_abs_m < max_extent_m) {
     invalid("max_coordinate_abs_m", "must be finite and >= max_extent_m");
   }

@@ -73,7 +73,10 @@ std::string fixed(double value, int decimals) {
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
                                     std::chars_format::fixed, decimals);
   if (result.ec != std::errc()) return shortest(value);
-  return std::string(buffer.data(), result.ptr);
+  std::string text(buffer.data(), result.ptr);
+  // "-0.00" for a tiny negative value reads as a sign that is not there.
+  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
 }
 
 std::pair<std::string, std::string> fixed_pair(double value, double limit, int decimals) {

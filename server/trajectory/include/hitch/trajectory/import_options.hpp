@@ -34,15 +34,25 @@ inline constexpr std::size_t kMaxNameBytes = 200;
 struct ImportOptions {
   /// WGS84 origin of the field frame: WGS84 uploads are converted about it (vio::FieldFrame).
   vio::GeodeticPoint field_origin = vio::kDefaultFieldOrigin;
-  /// Least distance between consecutive points, and least length of a segment, m. The Menger
-  /// curvature of points closer than this is dominated by their noise.
+  /// Least distance between consecutive points, and least length of a segment, m. Duplicated
+  /// GNSS fixes give zero-length edges, and points closer than this are mostly noise.
   double min_spacing_m = 0.05;
   /// Most points of a point trajectory (JSON points, CSV, GeoJSON).
   std::size_t max_points = 100000;
   /// Most segments of a segment trajectory.
   std::size_t max_segments = 10000;
-  /// Largest |curvature| accepted anywhere on the path, 1/m (default: the tractor's limit).
+  /// Largest |curvature| accepted anywhere on the path, 1/m (default: the tractor's limit): of
+  /// arcs, 1 / radius; of polyline vertices and segment joints, the curvature that rounding or
+  /// following them takes (docs/trajectories.md, "Vertices"): for a turn theta between legs
+  /// cut to the shorter length l, at most 1 / (l / (2 tan(theta / 2)) + min(shape_tolerance_m,
+  /// (l / 2) tan(theta / 4))), less where a fitted circle follows the points.
   double max_curvature_per_m = kTractorMaxCurvaturePerM;
+  /// How far the points of a polyline may lie from the straight legs or the fitted circle that
+  /// judge a vertex, m, and how far outside its legs the rounding of a vertex may pass. Well
+  /// above the rounding of WGS84 coordinates to 1e-7 deg (+-0.006 m) and the noise of RTK
+  /// positions (0.01-0.02 m), and well below how closely the vehicle follows a path, so that
+  /// the verdict depends on neither. 0 judges every vertex by its own two edges.
+  double shape_tolerance_m = 0.05;
   /// Why max_curvature_per_m is what it is; quoted in curvature_too_high messages.
   std::string curvature_limit_reason = "the tractor steers at most 35 deg at 1.4 m wheelbase";
   /// Largest angle between the end tangent of one segment and the start tangent of the next,
@@ -63,7 +73,8 @@ struct ImportOptions {
 
   /// Throws std::invalid_argument naming the field unless: the origin is accepted by
   /// vio::FieldFrame; min_spacing_m, max_curvature_per_m, max_extent_m and max_coordinate_abs_m
-  /// are finite and > 0; max_coordinate_abs_m >= max_extent_m; 0 < max_joint_angle_deg < 180;
+  /// are finite and > 0; max_coordinate_abs_m >= max_extent_m; 0 <= shape_tolerance_m <= 0.5;
+  /// 0 < max_joint_angle_deg < 180;
   /// 2 <= max_points <= 10^7; 1 <= max_segments <= 10^6.
   void validate() const;
 };

@@ -36,7 +36,7 @@ struct Problem {
   /// kink, curvature_too_high, internal (docs/trajectories.md lists what each means).
   std::string code;
   /// Human-readable, naming the point/segment/line and the numbers involved, e.g.
-  /// "point 17 (x 12.30, y 4.50): curvature 0.810 1/m exceeds 0.500 1/m (radius 1.23 m <
+  /// "segment 1 (arc), radius 1.50 m: curvature 0.667 1/m exceeds 0.500 1/m (radius 1.50 m <
   /// 2.00 m, the tractor steers at most 35 deg at 1.4 m wheelbase)".
   std::string message;
   /// The point or segment concerned, 0-based in the upload's own order, if any.
@@ -60,9 +60,11 @@ struct Trajectory {
   /// so that the same trajectory always gives the same bytes (and hash). See
   /// docs/trajectories.md, "Canonical form".
   std::string canonical_json;
-  double length_m = 0.0;                 ///< path->length_m(), m.
-  double max_abs_curvature_per_m = 0.0;  ///< Largest |curvature| of the path, 1/m.
-  std::size_t element_count = 0;         ///< Points (after dropping a repeated start) or segments.
+  double length_m = 0.0;  ///< path->length_m(), m.
+  /// Largest curvature the path needs, 1/m: of its arcs, and of its vertices and joints by the
+  /// vertex rule (docs/trajectories.md, "Vertices").
+  double max_abs_curvature_per_m = 0.0;
+  std::size_t element_count = 0;  ///< Points (after dropping a repeated start) or segments.
 };
 
 /// The outcome of import_trajectory: exactly one of trajectory and problems is set/non-empty.
