@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <string>
@@ -224,25 +225,33 @@ TEST(TrajectoryDrivability, SampledArcsMeasureTheirRadius) {
 
 TEST(TrajectoryDrivability, AFourMetreTurnRoundedToTheFormatsResolutionIsNoSpike) {
   // Sampled every 0.3 to 0.5 m, written to 1e-7 deg (up to 5.6 mm of rounding north) after a
-  // random shift of up to one unit of the last digit: the max curvature stays near 1/4.
+  // random shift of up to half a unit of the last digit: the max curvature stays near 1/4.
   std::mt19937 random(12345);
   double worst = 0.0;
+  double lowest = 1.0;
+  double highest = 0.0;
   for (int trial = 0; trial < 20; ++trial) {
     for (const double spacing_m : {0.3, 0.4, 0.5}) {
       for (const Upload upload : {Upload::kCsvWgs84, Upload::kGeoJson, Upload::kCsvFieldMm}) {
         const ImportResult r = import_as(sampled_turn(4.0, 3.0, spacing_m), false, upload, &random);
         ASSERT_TRUE(r.ok()) << upload_name(upload) << " " << spacing_m << "\n" << dump(r);
-        worst = std::max(worst, std::abs(r.trajectory->max_abs_curvature_per_m - 0.25));
+        const double k = r.trajectory->max_abs_curvature_per_m;
+        worst = std::max(worst, std::abs(k - 0.25));
+        lowest = std::min(lowest, k);
+        highest = std::max(highest, k);
       }
     }
   }
   EXPECT_LT(worst, 0.0075) << "3 % of the arc's curvature";
+  std::printf("4 m turn, 180 roundings: max curvature %.4f..%.4f 1/m\n", lowest, highest);
 }
 
 TEST(TrajectoryDrivability, RoundingDoesNotFlipTheVerdict) {
   std::mt19937 random(2024);
   const control::Path pattern = control::make_headland_pattern({});
   const std::vector<Eigen::Vector2d> sampled = sample_path(pattern, 0.5);
+  double lowest = 1.0;
+  double highest = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
     for (const Upload upload : all_uploads()) {
       SCOPED_TRACE(std::string(upload_name(upload)) + ", trial " + std::to_string(trial));
@@ -250,6 +259,8 @@ TEST(TrajectoryDrivability, RoundingDoesNotFlipTheVerdict) {
       const ImportResult r = import_as(sampled, false, upload, &random);
       ASSERT_TRUE(r.ok()) << dump(r);
       EXPECT_NEAR(r.trajectory->max_abs_curvature_per_m, 0.25, 0.02);
+      lowest = std::min(lowest, r.trajectory->max_abs_curvature_per_m);
+      highest = std::max(highest, r.trajectory->max_abs_curvature_per_m);
       for (const double theta_deg : {30.0, 90.0, 135.0}) {
         const double theta = control::deg_to_rad(theta_deg);
         const double l = critical_leg_m(theta);
@@ -260,6 +271,7 @@ TEST(TrajectoryDrivability, RoundingDoesNotFlipTheVerdict) {
       }
     }
   }
+  std::printf("headland pattern, 60 uploads: max curvature %.4f..%.4f 1/m\n", lowest, highest);
 }
 
 TEST(TrajectoryDrivability, StraightLegsCountHoweverDenselySampled) {

@@ -101,7 +101,7 @@ inline std::string fixed_text(double value, int decimals) {
 
 /// The upload text of a polyline (field metres) as `upload`. If `jitter` is given, every WGS84
 /// coordinate (or, in field metres, every coordinate) is first moved by a uniform random amount
-/// of up to one unit of the format's last digit, as a different tool or a different rounding
+/// of up to half a unit of the format's last digit, as a different tool or a different rounding
 /// could have written it.
 inline std::string upload_text(const std::vector<Eigen::Vector2d>& points, bool closed,
                                Upload upload, std::mt19937* jitter = nullptr) {
