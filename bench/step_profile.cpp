@@ -38,6 +38,9 @@ struct ProfileArgs {
   int samples = 200;
   int horizon_steps = 30;
   RtiQpMethod qp = RtiQpMethod::kRiccati;
+  /// The prediction model: "default" (steered axle, actuator lag states), "no-lag" (steered
+  /// axle, six states) or "paper" (eq. 1, six states).
+  std::string model = "default";
 };
 
 ProfileArgs parse(int argc, char** argv) {
@@ -49,6 +52,10 @@ ProfileArgs parse(int argc, char** argv) {
     const auto qp = parse_rti_qp_method(argv[4]);
     if (!qp) throw std::invalid_argument(std::string("unknown QP method '") + argv[4] + "'");
     a.qp = *qp;
+  }
+  if (argc > 5) a.model = argv[5];
+  if (a.model != "default" && a.model != "no-lag" && a.model != "paper") {
+    throw std::invalid_argument("unknown model '" + a.model + "' (default, no-lag, paper)");
   }
   if (a.warmup < 0 || a.samples < 1 || a.horizon_steps < 1) {
     throw std::invalid_argument("need warmup >= 0, samples >= 1, horizon_steps >= 1");
@@ -72,6 +79,8 @@ struct Loop {
     o.solver = SolverKind::kRti;
     o.rti.qp = a.qp;
     o.horizon.horizon_steps = a.horizon_steps;
+    o.model.actuator_lag = a.model == "default";
+    if (a.model == "paper") o.model.kinematics = PredictionKinematics::kPaper;
     controller = make_controller(o, nullptr);  // no clock: nothing but the solver is counted
 
     const PathPoint start = path->at(5.0);

@@ -5,10 +5,13 @@
 # Builds hitch_step_profile (Release, in $HITCH_BUILD_DIR, default "build"), runs it under
 # `valgrind --tool=callgrind --collect-atstart=no`: the program toggles collection on around
 # controller->step() only, for K samples after a warm-up on the wet-grass figure-8. Prints the
-# total Ir and Ir / K. Goal of issue #3: <= 1.0 M instructions per step (N = 30).
+# total Ir and Ir / K. Goal: <= 1.0 M instructions per step (N = 30).
 #
 # Usage: bash deploy/callgrind-step.sh [K] [warmup] [horizon_steps] [riccati|condensed]
-# (defaults 200 300 30 riccati). Needs valgrind (apt-get install valgrind).
+#        [default|no-lag|paper]
+# (defaults 200 300 30 riccati default: the steered-axle model with the actuators' lag states;
+# no-lag: the same without them, six states; paper: eq. (1), six states). Needs valgrind
+# (apt-get install valgrind).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,6 +20,7 @@ steps="${1:-200}"
 warmup="${2:-300}"
 horizon="${3:-30}"
 qp="${4:-riccati}"
+model="${5:-default}"
 cd "$root"
 
 if ! command -v valgrind >/dev/null; then
@@ -35,7 +39,7 @@ out_dir="$(mktemp -d)"
 trap 'rm -rf "$out_dir"' EXIT
 out="$out_dir/callgrind.out"
 valgrind --tool=callgrind --collect-atstart=no --callgrind-out-file="$out" \
-  "$build_dir/bench/hitch_step_profile" "$warmup" "$steps" "$horizon" "$qp" 2>"$out_dir/log" ||
+  "$build_dir/bench/hitch_step_profile" "$warmup" "$steps" "$horizon" "$qp" "$model" 2>"$out_dir/log" ||
   { cat "$out_dir/log" >&2; exit 1; }
 
 # "summary: <Ir>" (or "totals:") is the count of everything collected, i.e. of the K steps.
@@ -44,8 +48,8 @@ if [[ -z "$total" ]]; then
   echo "callgrind-step: no summary line in $out" >&2
   exit 1
 fi
-awk -v total="$total" -v k="$steps" -v n="$horizon" -v qp="$qp" 'BEGIN {
-  printf "centralized rti step, N = %d, qp %s: %d steps, %d instructions in total\n", n, qp, k, total
+awk -v total="$total" -v k="$steps" -v n="$horizon" -v qp="$qp" -v model="$model" 'BEGIN {
+  printf "centralized rti step, N = %d, qp %s, model %s: %d steps, %d instructions in total\n", n, qp, model, k, total
   printf "instructions per step: %.0f (%.3f M)\n", total / k, total / k / 1e6
-  if (n == 30) printf "goal of issue #3 (N = 30): <= 1.0 M: %s\n", (total / k <= 1e6 ? "met" : "NOT met")
+  if (n == 30) printf "goal (N = 30): <= 1.0 M: %s\n", (total / k <= 1e6 ? "met" : "NOT met")
 }'
