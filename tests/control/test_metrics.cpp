@@ -315,5 +315,21 @@ TEST(EstimatorMetrics, MeansFinalsAbsoluteErrorsAndFailures) {
   EXPECT_DOUBLE_EQ(s.overall.median_s, 0.003);
 }
 
+TEST(EstimatorMetrics, APredictionWithoutAFixIsNoFailureButAnInvalidInputWithOneIs) {
+  EstimatorMetricsAccumulator acc;
+  EstimatorSample s;
+  s.status = SolveStatus::kInvalidInput;
+  s.predicted = true;  // no new GNSS fix: the estimator propagated its model
+  acc.add(s);
+  s.predicted = false;  // a fix was there and still the input was invalid
+  acc.add(s);
+  s.status = SolveStatus::kNumericalFailure;
+  s.predicted = true;  // a prediction that failed otherwise
+  acc.add(s);
+  const EstimatorSummary summary = acc.summarize("rti");
+  EXPECT_EQ(summary.samples, 3);
+  EXPECT_EQ(summary.failures, 2);
+}
+
 }  // namespace
 }  // namespace hitch::control

@@ -33,7 +33,9 @@ EstimatorMetricsAccumulator::EstimatorMetricsAccumulator(std::size_t expected_sa
 
 void EstimatorMetricsAccumulator::add(const EstimatorSample& s) {
   ++samples_;
-  if (!solve_succeeded(s.status)) ++failures_;
+  if (!solve_succeeded(s.status) && !(s.predicted && s.status == SolveStatus::kInvalidInput)) {
+    ++failures_;
+  }
   preparation_s_.push_back(s.preparation_s);
   feedback_s_.push_back(s.feedback_s);
   overall_s_.push_back(s.preparation_s + s.feedback_s);

@@ -164,6 +164,9 @@ struct EstimatorSample {
   double preparation_s = 0.0;
   double feedback_s = 0.0;
   SolveStatus status = SolveStatus::kNotRun;
+  /// No new GNSS fix of both bodies this sample: the estimator only propagated its model and
+  /// reports kInvalidInput, which is then not a failure (the control runtime accepts it).
+  bool predicted = false;
   SlipParameters estimate;
   SlipParameters truth;
   double tractor_yaw_error_rad = 0.0;
@@ -181,7 +184,8 @@ struct AbsErrorStats {
 struct EstimatorSummary {
   std::string solver;  ///< "rti" or "ipopt"; empty when the run had no estimator.
   int samples = 0;
-  int failures = 0;  ///< Samples whose status is not solve_succeeded().
+  /// Samples whose status is not solve_succeeded(), except kInvalidInput on a predicted one.
+  int failures = 0;
   TimingStats preparation, feedback, overall;
   SlipParameters final_estimate, mean_estimate;  ///< Last sample's and run mean.
   SlipParameters final_truth, mean_truth;        ///< The plant's, same statistics.
