@@ -137,6 +137,16 @@ class VirtualVehicle {
   [[nodiscard]] double progress_m() const noexcept { return progress_m_; }
   /// progress_m() / path length.
   [[nodiscard]] double laps() const noexcept;
+  /// The foot on the path of the TRUE tractor rear-axle centre / trailer axle centre at
+  /// time_s() (projected every tick within 2 m back and 6 m ahead of the previous foot): its
+  /// distance_m is the body's TRUE Euclidean tracking error, m, its point the path point
+  /// (curvature for the straight/curved split).
+  [[nodiscard]] const control::PathProjection& tractor_truth() const noexcept {
+    return tractor_truth_.last;
+  }
+  [[nodiscard]] const control::PathProjection& trailer_truth() const noexcept {
+    return trailer_truth_.last;
+  }
   [[nodiscard]] const control::Path& path() const noexcept { return *path_; }
   [[nodiscard]] const VirtualVehicleOptions& options() const noexcept { return options_; }
 
@@ -148,7 +158,7 @@ class VirtualVehicle {
  private:
   /// Tolerance of time comparisons, s: keeps k * 0.1 "due" at now = k * 0.1 despite rounding.
   static constexpr double kTimeEpsilonS = 1e-9;
-  /// Nearest-point tracking of one true body point along the path (as run_closed_loop).
+  /// Nearest-point tracking of one true body point along the path.
   struct TruthTrack {
     double s_hint_m = 0.0;
     control::PathProjection last;
