@@ -7,7 +7,6 @@ add_library(hitch_control
   src/sim/random.cpp
   src/sim/scenario.cpp
   src/sim/plant.cpp
-  src/sim/closed_loop.cpp
   src/ocp/ocp_problem.cpp
   src/ocp/agent_ocps.cpp
   src/solvers/ipopt_solver.cpp

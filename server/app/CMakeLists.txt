@@ -28,17 +28,21 @@ add_library(hitch_app_lib STATIC
   serve_command.cpp
   serve_config.cpp
   service.cpp
+  sim_command.cpp
+  sim_report.cpp
   summary_json.cpp
   summary_tables.cpp
   telemetry_hub.cpp
   telemetry_log.cpp
   thread_pair_runner.cpp
+  trajectory_file.cpp
   vehicle_command.cpp
 )
 target_compile_features(hitch_app_lib PUBLIC cxx_std_20)
 target_include_directories(hitch_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hitch_app_lib PUBLIC hitch::control nlohmann_json::nlohmann_json CLI11::CLI11
-                                           Threads::Threads hitch::runtime hitch::vehicle hitch::db hitch::http
+                                           Threads::Threads hitch::runtime hitch::vehicle hitch::simulation
+                                           hitch::db hitch::http
                                            hitch::trajectory
                                     PRIVATE hitch::warnings tomlplusplus::tomlplusplus spdlog::spdlog)
 # Where http.static_dir = "auto" finds the dashboard (dashboard_dir.cpp): the installed bundle,

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "bench_results.hpp"
+#include "hitch/simulation/run.hpp"
 #include "steady_clock.hpp"
 #include "thread_pair_runner.hpp"
 
@@ -29,80 +30,36 @@ using namespace bench_detail;  // NOLINT: the bench's own private types
 // ---------------------------------------------------------------------------------------------
 // Measuring
 
-/// Times every run_both() of the runner it wraps: the wall time of one phase of both agents.
-/// Sum per sample = preparation_wall_s + feedback_wall_s of ControllerOutput, which the
-/// SampleRecord does not carry.
-class TimedRunner final : public control::TaskRunner {
- public:
-  TimedRunner(control::TaskRunner& inner, const control::Clock& clock)
-      : inner_(inner), clock_(clock) {}
-  void run_both(control::TaskRef first, control::TaskRef second) noexcept override {
-    const double t0_s = clock_.now_s();
-    inner_.run_both(first, second);
-    elapsed_s_ += clock_.now_s() - t0_s;
-    ++calls_;
-  }
-  /// Wall time since the last take (0 and false when run_both() was not called).
-  bool take(double& elapsed_s) noexcept {
-    const bool called = calls_ > 0;
-    elapsed_s = elapsed_s_;
-    elapsed_s_ = 0.0;
-    calls_ = 0;
-    return called;
-  }
-
- private:
-  control::TaskRunner& inner_;
-  const control::Clock& clock_;
-  double elapsed_s_ = 0.0;
-  int calls_ = 0;
-};
-
-/// Collects the wall time of every sample: the runner's time when the agents went through it,
-/// else (one agent, or Ipopt whose agents always run in turn) the sum of the agents' times.
-class WallObserver final : public control::SampleObserver {
- public:
-  explicit WallObserver(TimedRunner& runner) : runner_(runner) { wall_s_.reserve(8192); }
-  void on_sample(const control::SampleRecord& record) override {
-    double wall_s = 0.0;
-    if (!runner_.take(wall_s)) {
-      for (int i = 0; i < record.agents.count; ++i) wall_s += record.agents.items[i].overall_s;
-    }
-    wall_s_.push_back(wall_s);
-  }
-  const std::vector<double>& wall_s() const noexcept { return wall_s_; }
-
- private:
-  TimedRunner& runner_;
-  std::vector<double> wall_s_;
-};
-
-std::string describe_run(const control::ClosedLoopOptions& o, int agent_threads) {
-  return std::string(control::to_string(o.controller.structure)) + " (" +
-         std::string(control::to_string(o.controller.solver)) +
-         ", N = " + std::to_string(o.controller.horizon.horizon_steps) + ", " +
-         std::string(control::to_string(o.controller.rti.qp)) + ", " +
-         std::to_string(agent_threads) + " agent thread(s))";
+std::string describe_run(const simulation::SimulationOptions& o, int agent_threads) {
+  const control::ControllerOptions& c = o.runtime.controller;
+  return std::string(control::to_string(c.structure)) + " (" +
+         std::string(control::to_string(c.solver)) +
+         ", N = " + std::to_string(c.horizon.horizon_steps) + ", " +
+         std::string(control::to_string(c.rti.qp)) + ", " + std::to_string(agent_threads) +
+         " agent thread(s))";
 }
 
-/// One closed loop timed with the SteadyClock; the agents go through a sequential or a
-/// two-thread runner wrapped in a TimedRunner.
-LapTimes run_lap(const control::ClosedLoopOptions& options, int agent_threads) {
+/// One simulated run of the shipped loop timed with the SteadyClock, the agents one after the
+/// other or on two threads. Everything comes from the loop's telemetry over the engaged
+/// samples: the agents' phases and the whole sample's wall time (preparation_wall +
+/// feedback_wall of the controller).
+LapTimes run_lap(const simulation::SimulationOptions& options, int agent_threads) {
   const SteadyClock clock;
-  control::SequentialRunner sequential;
   std::unique_ptr<ThreadPairRunner> pair;
   if (agent_threads == 2) pair = std::make_unique<ThreadPairRunner>();
-  TimedRunner timed(pair ? static_cast<control::TaskRunner&>(*pair) : sequential, clock);
-  WallObserver observer(timed);
 
   const std::string what = describe_run(options, agent_threads);
-  std::cerr << "hitch: running " << what << " on " << options.scenario.name << "...\n";
-  const control::ClosedLoopResult r = control::run_closed_loop(options, &clock, &observer, &timed);
+  std::cerr << "hitch: running " << what << " on " << options.vehicle.scenario.name << "...\n";
+  const simulation::SimulationResult r =
+      simulation::run_simulation(options, &clock, nullptr, pair.get());
   LapTimes lap;
   lap.samples = r.summary.metrics.samples;
   lap.solver_failures = r.summary.metrics.solver_failures;
   lap.agents = r.summary.metrics.timing;
-  lap.sample_wall = control::timing_stats(observer.wall_s());
+  lap.sample_wall = r.summary.metrics.overall_wall;
+  if (r.end != simulation::RunEnd::kLapsCompleted) {
+    std::cerr << "hitch: warning: " << what << ": " << simulation::describe_end(r) << "\n";
+  }
   if (lap.solver_failures > 0) {
     std::cerr << "hitch: warning: " << what << ": " << lap.solver_failures
               << " agent-samples without a successful solve\n";
@@ -110,18 +67,25 @@ LapTimes run_lap(const control::ClosedLoopOptions& options, int agent_threads) {
   return lap;
 }
 
-StructureTimes measure_structure(control::ClosedLoopOptions options, ControllerStructure s,
+/// Runs structure `s` with `solver` from now on.
+void select(simulation::SimulationOptions& options, ControllerStructure s,
+            control::SolverKind solver) {
+  options.runtime.controller.structure = s;
+  options.runtime.initial_mode = runtime::mode_of(s);
+  options.runtime.controller.solver = solver;
+}
+
+StructureTimes measure_structure(simulation::SimulationOptions options, ControllerStructure s,
                                  const BenchArgs& args) {
   StructureTimes t;
   t.structure = s;
-  options.controller.structure = s;
-  options.controller.solver = control::SolverKind::kRti;
+  select(options, s, control::SolverKind::kRti);
   const bool two_agents = s != ControllerStructure::kCentralized;
   t.rti_threads = two_agents ? args.agent_threads : 1;
   t.rti = run_lap(options, t.rti_threads);
   if (two_agents) t.rti_other = run_lap(options, 3 - t.rti_threads);
   if (!args.skip_ipopt) {
-    options.controller.solver = control::SolverKind::kIpopt;
+    select(options, s, control::SolverKind::kIpopt);
     t.ipopt = run_lap(options, 1);
   }
   return t;
@@ -135,9 +99,9 @@ double bench_detail::scaling_laps(const BenchArgs& args) {
 
 namespace {
 
-std::vector<ScalingRow> measure_scaling(control::ClosedLoopOptions options, const BenchArgs& args) {
-  options.controller.structure = ControllerStructure::kCentralized;
-  options.controller.solver = control::SolverKind::kRti;
+std::vector<ScalingRow> measure_scaling(simulation::SimulationOptions options,
+                                        const BenchArgs& args) {
+  select(options, ControllerStructure::kCentralized, control::SolverKind::kRti);
   options.laps = scaling_laps(args);
   std::vector<ScalingRow> rows;
   for (const bool fixed_length : {true, false}) {
@@ -148,9 +112,9 @@ std::vector<ScalingRow> measure_scaling(control::ClosedLoopOptions options, cons
         row.qp = qp;
         row.horizon_steps = n;
         row.dt_s = fixed_length ? kScalingHorizonLength_s / n : kScalingFixedDt_s;
-        options.controller.rti.qp = qp;
-        options.controller.horizon.horizon_steps = n;
-        options.controller.horizon.dt_s = row.dt_s;
+        options.runtime.controller.rti.qp = qp;
+        options.runtime.controller.horizon.horizon_steps = n;
+        set_sample_time(options, row.dt_s);
         const LapTimes lap = run_lap(options, 1);
         row.samples = lap.samples;
         row.solver_failures = lap.solver_failures;
@@ -166,7 +130,7 @@ std::vector<ScalingRow> measure_scaling(control::ClosedLoopOptions options, cons
 // Arguments and files
 
 /// The options of the runs, validated by the same code as `sim` (messages name the flags).
-control::ClosedLoopOptions make_options(const BenchArgs& args) {
+simulation::SimulationOptions make_options(const BenchArgs& args) {
   RunArgs run;
   run.scenario = args.scenario;
   run.seed = args.seed;
@@ -175,7 +139,7 @@ control::ClosedLoopOptions make_options(const BenchArgs& args) {
   run.dt_s = args.dt_s;
   run.qp = args.qp;
   run.agent_threads = args.agent_threads;
-  return make_closed_loop_options(run, false);
+  return make_run_plan(run, false).options;
 }
 
 /// The 1-minute load average (/proc/loadavg), NaN where unavailable: printed with the figures,
@@ -252,7 +216,7 @@ CLI::App* add_bench_subcommand(CLI::App& app, BenchArgs& a) {
 }
 
 int run_bench(const BenchArgs& args) {
-  const control::ClosedLoopOptions options = make_options(args);
+  const simulation::SimulationOptions options = make_options(args);
   const std::unique_ptr<std::ofstream> json_file = open_json(args.json_path);
   const double load_before = load_average();
 

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
 /// `hitch bench`: the real-time iteration's timing against Ipopt and the paper (issue #3),
-/// measured in one run on closed loops of the simulator, timed with the SteadyClock.
+/// measured in one invocation on simulated runs of the shipped control loop against the virtual
+/// vehicle (hitch::simulation), timed with the SteadyClock. Every figure is over the engaged
+/// samples.
 ///
 /// 1. Per structure and agent: preparation / feedback / overall median, p95 and max over the
 ///    lap for rti (with --qp and --agent-threads) and ipopt, the ratio ipopt/rti of the medians

@@ -49,7 +49,7 @@ inline constexpr int kGoalLongHorizonSteps = 120;
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// What one closed-loop run of the bench gives.
+/// What one simulated run of the bench gives (over its engaged samples).
 struct LapTimes {
   int samples = 0;
   int solver_failures = 0;

@@ -2,26 +2,23 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <exception>
-#include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "bench.hpp"
-#include "csv_writer.hpp"
+#include "hitch/control/path/figure_eight.hpp"
+#include "hitch/trajectory/import_options.hpp"
 #include "serve_command.hpp"
-#include "steady_clock.hpp"
-#include "summary_json.hpp"
-#include "thread_pair_runner.hpp"
+#include "sim_command.hpp"
+#include "trajectory_file.hpp"
 #include "vehicle_command.hpp"
 
 #ifndef HITCH_VERSION
@@ -30,13 +27,6 @@
 
 namespace hitch::app {
 namespace {
-
-using control::ControllerStructure;
-
-/// The structures in the paper's table order (centralized, distributed, decentralized).
-constexpr std::array<ControllerStructure, 3> kCompareOrder{ControllerStructure::kCentralized,
-                                                           ControllerStructure::kDistributed,
-                                                           ControllerStructure::kDecentralized};
 
 std::vector<std::string> controller_names() {
   std::vector<std::string> names;
@@ -75,126 +65,6 @@ std::string num(double v) {
                               "' (known: " + join(known) + ")");
 }
 
-/// An output file opened (and so checked) before the run, with a large write buffer.
-struct OutputFile {
-  std::string path;
-  std::string flag;
-  std::unique_ptr<char[]> buffer;
-  std::ofstream stream;
-};
-
-constexpr std::size_t kOutputBufferBytes = 1 << 16;
-
-/// Opens `path` for writing (truncating); nullptr when `path` is empty. Throws
-/// std::invalid_argument naming the flag and the path when it cannot be opened.
-std::unique_ptr<OutputFile> open_output(const std::string& path, std::string_view flag) {
-  if (path.empty()) return nullptr;
-  auto file = std::make_unique<OutputFile>();
-  file->path = path;
-  file->flag = std::string(flag);
-  file->buffer = std::make_unique<char[]>(kOutputBufferBytes);
-  file->stream.rdbuf()->pubsetbuf(file->buffer.get(), kOutputBufferBytes);
-  errno = 0;
-  file->stream.open(path, std::ios::out | std::ios::trunc);
-  if (!file->stream.is_open()) {
-    const int err = errno;
-    throw std::invalid_argument(file->flag + ": cannot open '" + path + "' for writing" +
-                                (err != 0 ? std::string(" (") + std::strerror(err) + ")" : ""));
-  }
-  return file;
-}
-
-/// Flushes and closes; throws std::runtime_error naming the file on a write error.
-void finish_output(OutputFile& file) {
-  file.stream.flush();
-  file.stream.close();
-  if (file.stream.fail()) {
-    throw std::runtime_error(file.flag + ": writing '" + file.path + "' failed");
-  }
-}
-
-void write_json(OutputFile* file, const nlohmann::json& json) {
-  if (file == nullptr) return;
-  file->stream << json.dump(2) << '\n';
-  finish_output(*file);
-}
-
-std::string describe(const RunArgs& args, const control::ClosedLoopOptions& o) {
-  return "scenario " + o.scenario.name + ", seed " + std::to_string(o.seed) + ", " + num(o.laps) +
-         " lap(s), N = " + std::to_string(o.controller.horizon.horizon_steps) +
-         ", Ts = " + num(o.controller.horizon.dt_s) + " s, solver " + args.solver;
-}
-
-/// The runner of the two agents of a structure: a worker thread with --agent-threads 2 and the
-/// rti solver (make_controller() would ignore it for Ipopt, whose solves must not overlap), or
-/// nullptr (one after the other).
-std::unique_ptr<ThreadPairRunner> make_agent_runner(const RunArgs& args) {
-  if (args.agent_threads != 2 || args.solver != "rti") return nullptr;
-  return std::make_unique<ThreadPairRunner>();
-}
-
-/// One closed loop with the steady clock; progress and warnings on stderr. `runner` may be null.
-control::ClosedLoopResult run_one(const control::ClosedLoopOptions& options,
-                                  control::SampleObserver* observer, control::TaskRunner* runner) {
-  const SteadyClock clock;
-  const std::string name(control::to_string(options.controller.structure));
-  std::cerr << "hitch: running " << name << " on " << options.scenario.name << "...\n";
-  const double start_s = clock.now_s();
-  control::ClosedLoopResult result = control::run_closed_loop(options, &clock, observer, runner);
-  std::cerr << "hitch: " << name << ": " << result.summary.metrics.samples << " samples in "
-            << num(clock.now_s() - start_s) << " s\n";
-  if (!result.completed) {
-    std::cerr << "hitch: warning: " << name << " stopped at the sample limit before completing "
-              << num(options.laps) << " lap(s)\n";
-  }
-  return result;
-}
-
-int run_sim(const RunArgs& args) {
-  const control::ClosedLoopOptions options = make_closed_loop_options(args, true);
-  const std::unique_ptr<OutputFile> json = open_output(args.json_path, "--json");
-  const std::unique_ptr<OutputFile> csv = open_output(args.csv_path, "--csv");
-  std::unique_ptr<CsvSampleWriter> writer;
-  if (csv) writer = std::make_unique<CsvSampleWriter>(csv->stream);
-
-  const std::unique_ptr<ThreadPairRunner> runner =
-      options.controller.structure == ControllerStructure::kCentralized ? nullptr
-                                                                        : make_agent_runner(args);
-  const control::ClosedLoopResult result = run_one(options, writer.get(), runner.get());
-  if (csv) finish_output(*csv);
-  write_json(json.get(), to_json(result.summary));
-
-  const std::vector<control::RunSummary> runs{result.summary};
-  std::cout << "hitch sim: controller " << args.controller << ", " << describe(args, options)
-            << "\n\n"
-            << format_table_i(runs, true) << "\n"
-            << format_table_ii(runs, true) << "\n"
-            << format_estimator(runs);
-  return kExitOk;
-}
-
-int run_compare(const RunArgs& args) {
-  control::ClosedLoopOptions options = make_closed_loop_options(args, false);
-  const std::unique_ptr<OutputFile> json = open_output(args.json_path, "--json");
-
-  const std::unique_ptr<ThreadPairRunner> runner = make_agent_runner(args);
-  std::vector<control::RunSummary> runs;
-  for (const ControllerStructure s : kCompareOrder) {
-    options.controller.structure = s;
-    runs.push_back(run_one(options, nullptr, runner.get()).summary);
-  }
-  write_json(json.get(), compare_to_json(runs));
-
-  std::cout << "hitch compare: " << describe(args, options) << "\n"
-            << "simulated: this program's plant simulator on this machine; paper (field): the "
-               "paper's field test on the real vehicle\n";
-  std::cout << "\n"
-            << format_table_i(runs, true) << "\n"
-            << format_table_ii(runs, true) << "\n"
-            << format_estimator(runs);
-  return kExitOk;
-}
-
 /// Options shared by `sim` and `compare`.
 void add_run_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--scenario", a.scenario, "Plant scenario: " + join(control::scenario_names()))
@@ -204,13 +74,25 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
       ->check(digits_only())
       ->capture_default_str()
       ->type_name("N");
-  cmd.add_option("--laps", a.laps, "Figure-8 laps to drive, in (0, 1000]; fractions allowed")
+  cmd.add_option("--laps", a.laps,
+                 "Laps of a closed path (the figure-8) to drive, in (0, 1000]; fractions allowed. "
+                 "An open path is driven to its end")
       ->capture_default_str()
       ->type_name("X");
+  cmd.add_option("--trajectory", a.trajectory_path,
+                 "Follow this trajectory file instead of the figure-8: JSON segments or points, "
+                 "CSV or GeoJSON, as uploaded to `hitch serve` (docs/trajectories.md)")
+      ->type_name("FILE");
+  cmd.add_option("--start-s", a.start_s_m,
+                 "The tractor starts on the path at this arc length, m, aligned with it (the "
+                 "trailer 2.4 m behind: on an open path at least that)")
+      ->capture_default_str()
+      ->type_name("M");
   cmd.add_option("--horizon", a.horizon_steps, "Prediction horizon N, samples, >= 1")
       ->capture_default_str()
       ->type_name("N");
-  cmd.add_option("--dt", a.dt_s, "Sample time Ts (control period and shooting interval), s, > 0")
+  cmd.add_option("--dt", a.dt_s,
+                 "Sample time Ts (the loop's period and shooting interval), s, in (0.01, 1]")
       ->capture_default_str()
       ->type_name("S");
   cmd.add_option("--solver", a.solver, "OCP solver backend: " + join(solver_names()))
@@ -262,12 +144,25 @@ void check_agent_threads(int agent_threads) {
   }
 }
 
-control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool with_controller) {
-  control::ClosedLoopOptions o;
+void set_sample_time(simulation::SimulationOptions& options, double dt_s) {
+  options.runtime.controller.horizon.dt_s = dt_s;
+  options.runtime.loop.period_s = dt_s;
+  // The period's companions that the runtime and the vehicle bound by it: the phase step of
+  // the GNSS alignment (<= period / 10), the watchdog (> period; it has no thread here) and the
+  // vehicle's command timeout (commands come once a period, which must not count as silence).
+  options.runtime.loop.phase_step_s = std::min(runtime::LoopOptions{}.phase_step_s, dt_s / 10.0);
+  options.runtime.supervisor.watchdog_timeout_s =
+      std::max(runtime::SupervisorOptions{}.watchdog_timeout_s, 2.0 * dt_s);
+  options.vehicle.command_timeout_s =
+      std::max(vehicle::VirtualVehicleOptions{}.command_timeout_s, 2.0 * dt_s);
+}
+
+RunPlan make_run_plan(const RunArgs& args, bool with_controller) {
+  std::optional<control::ControllerStructure> structure =
+      control::ControllerStructure::kCentralized;
   if (with_controller) {
-    const auto s = control::parse_controller_structure(args.controller);
-    if (!s) unknown("--controller", "controller", args.controller, controller_names());
-    o.controller.structure = *s;
+    structure = control::parse_controller_structure(args.controller);
+    if (!structure) unknown("--controller", "controller", args.controller, controller_names());
   }
   const std::vector<std::string> scenarios = control::scenario_names();
   if (std::find(scenarios.begin(), scenarios.end(), args.scenario) == scenarios.end()) {
@@ -277,12 +172,7 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
   if (!solver) unknown("--solver", "solver", args.solver, solver_names());
   const auto qp = control::parse_rti_qp_method(args.qp);
   if (!qp) unknown("--qp", "QP method", args.qp, qp_names());
-  o.controller.rti.qp = *qp;
-  if (args.estimator == "rti") {
-    o.estimator.solver = control::MheSolverKind::kRti;
-  } else if (args.estimator == "ipopt") {
-    o.estimator.solver = control::MheSolverKind::kIpopt;
-  } else {
+  if (args.estimator != "rti" && args.estimator != "ipopt") {
     unknown("--estimator", "estimator solver", args.estimator, {"rti", "ipopt"});
   }
   check_agent_threads(args.agent_threads);
@@ -294,28 +184,64 @@ control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args, bool wi
     throw std::invalid_argument("--horizon must be >= 1 (got " +
                                 std::to_string(args.horizon_steps) + ")");
   }
-  if (!std::isfinite(args.dt_s) || args.dt_s <= 0.0) {
-    throw std::invalid_argument("--dt must be finite and > 0 (got " + num(args.dt_s) + ")");
+  if (!std::isfinite(args.dt_s) || args.dt_s <= 0.01 || args.dt_s > 1.0) {
+    throw std::invalid_argument("--dt must be finite and in (0.01, 1] s, the loop's period (got " +
+                                num(args.dt_s) + ")");
   }
-  if (args.hessian == "gauss-newton") {
-    o.controller.ipopt.hessian = control::HessianMode::kGaussNewton;
-  } else if (args.hessian == "exact") {
-    o.controller.ipopt.hessian = control::HessianMode::kExact;
-  } else {
+  if (args.hessian != "gauss-newton" && args.hessian != "exact") {
     unknown("--hessian", "Hessian mode", args.hessian, {"gauss-newton", "exact"});
   }
-  o.scenario = control::scenario_by_name(args.scenario);
-  if (args.bump_sigma_set) {
-    o.scenario.bump_yaw_rate_sigma_radps = args.bump_sigma_radps;  // validate() checks it
+  if (!std::isfinite(args.start_s_m)) {
+    throw std::invalid_argument("--start-s must be finite (got " + num(args.start_s_m) + ")");
   }
-  o.controller.weights.rho_trailer = args.rho_trailer;
-  o.seed = args.seed;
+  control::ScenarioOptions scenario = control::scenario_by_name(args.scenario);
+  if (args.bump_sigma_set) {
+    scenario.bump_yaw_rate_sigma_radps = args.bump_sigma_radps;  // validate() checks it
+  }
+
+  RunPlan plan;
+  simulation::SimulationOptions& o = plan.options;
+  o = simulation::options_for(scenario);  // the estimator's kinematics and speed matched
+  runtime::RuntimeOptions& r = o.runtime;
+  control::ControllerOptions& c = r.controller;
+  c.structure = *structure;
+  r.initial_mode = runtime::mode_of(*structure);
+  c.solver = *solver;
+  c.rti.qp = *qp;
+  c.ipopt.hessian =
+      args.hessian == "exact" ? control::HessianMode::kExact : control::HessianMode::kGaussNewton;
+  c.weights.rho_trailer = args.rho_trailer;
+  c.horizon.horizon_steps = args.horizon_steps;
+  r.estimator.solver =
+      args.estimator == "ipopt" ? control::MheSolverKind::kIpopt : control::MheSolverKind::kRti;
+  o.vehicle.seed = args.seed;
+  o.vehicle.start_s_m = args.start_s_m;
+  set_sample_time(o, args.dt_s);
   o.laps = args.laps;
-  o.controller.solver = *solver;
-  o.controller.horizon.horizon_steps = args.horizon_steps;
-  o.controller.horizon.dt_s = args.dt_s;
+  o.engage_at_start = true;
+  if (args.trajectory_path.empty()) {
+    o.path = std::make_shared<const control::Path>(control::make_figure_eight());
+    plan.path_name = "figure-8";
+  } else {
+    trajectory::ImportOptions import =
+        trajectory::ImportOptions::for_vehicle(scenario.geometry, c.limits);
+    import.field_origin = r.field_origin;
+    TrajectoryFile file = load_trajectory_file(args.trajectory_path, import);
+    o.path = std::move(file.path);
+    plan.path_name = std::move(file.name);
+  }
+  // On an open path the trailer, straight behind the tractor, must start on the path too.
+  const double behind_m = scenario.geometry.hitch_offset_m + scenario.geometry.trailer_drawbar_m;
+  if (!o.path->closed() &&
+      (args.start_s_m < behind_m - 1e-9 || args.start_s_m >= o.path->length_m())) {
+    throw std::invalid_argument("--start-s must be in [" + num(behind_m) + ", " +
+                                num(o.path->length_m()) + ") m on the open path '" +
+                                plan.path_name +
+                                "': the trailer starts L_d + L_i = " + num(behind_m) +
+                                " m behind the tractor (got " + num(args.start_s_m) + ")");
+  }
   o.validate();
-  return o;
+  return plan;
 }
 
 int run_cli(int argc, char** argv) {
@@ -326,7 +252,10 @@ int run_cli(int argc, char** argv) {
     app.require_subcommand(0, 1);
 
     RunArgs sim_args;
-    CLI::App* sim = app.add_subcommand("sim", "One closed-loop run on the figure-8");
+    CLI::App* sim = app.add_subcommand(
+        "sim",
+        "One run of the control loop against the virtual vehicle (simulated time), on the "
+        "figure-8 or a trajectory file");
     sim->add_option("--controller", sim_args.controller,
                     "NMPC structure: " + join(controller_names()))
         ->required()
@@ -338,8 +267,15 @@ int run_cli(int argc, char** argv) {
 
     RunArgs compare_args;
     CLI::App* compare = app.add_subcommand(
-        "compare", "The three structures on one scenario and seed, next to the paper's figures");
+        "compare",
+        "The three structures on one scenario and seed (or seeds), next to the paper's figures");
     add_run_options(*compare, compare_args);
+    compare
+        ->add_option("--seeds", compare_args.seeds,
+                     "Run every seed from A to B (e.g. 1-10) instead of --seed: per-seed rows, "
+                     "the mean of Table I and how often the paper's ordering holds")
+        ->type_name("A-B")
+        ->excludes(compare->get_option("--seed"));
     compare
         ->add_option("--json", compare_args.json_path, "Write {\"runs\": [summary, ...]} as JSON")
         ->type_name("FILE");

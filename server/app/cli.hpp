@@ -1,10 +1,11 @@
 #pragma once
 /// \file
-/// The `hitch` command line (CLI11): `hitch sim` runs one closed loop on the figure-8, `hitch
-/// compare` runs the three NMPC structures on the same scenario and seed and prints them next to
-/// the paper's field figures, `hitch bench` times the real-time iteration (bench.hpp), `hitch
-/// serve` runs the on-vehicle service (serve_command.hpp) and `hitch vehicle` the virtual
-/// vehicle as a CAN node (vehicle_command.hpp).
+/// The `hitch` command line (CLI11): `hitch sim` runs the shipped control loop against the
+/// virtual vehicle on simulated time (hitch::simulation; sim_command.hpp), `hitch compare` the
+/// three NMPC structures on the same scenario and seeds next to the paper's field figures,
+/// `hitch bench` times the real-time iteration (bench.hpp), `hitch serve` runs the on-vehicle
+/// service (serve_command.hpp) and `hitch vehicle` the virtual vehicle as a CAN node
+/// (vehicle_command.hpp).
 ///
 /// Exit codes: 0 success (and `--help`, `--version`); 2 bad arguments (CLI11 parse errors,
 /// unknown controller/scenario/solver, out-of-range numbers, an output file that cannot be
@@ -15,7 +16,7 @@
 #include <cstdint>
 #include <string>
 
-#include "hitch/control/sim/closed_loop.hpp"
+#include "hitch/simulation/options.hpp"
 
 namespace hitch::app {
 
@@ -41,14 +42,22 @@ inline constexpr const char* kAgentThreadsHelp =
 void check_agent_threads(int agent_threads);
 
 /// Options of `sim` and `compare` as typed on the command line (names, not enums), so that the
-/// messages of make_closed_loop_options() can name the flag and the value.
+/// messages of make_run_plan() can name the flag and the value.
 struct RunArgs {
   std::string controller;  ///< --controller: "centralized", "decentralized", "distributed".
   std::string scenario;    ///< --scenario: one of control::scenario_names().
   std::uint64_t seed = 1;  ///< --seed: seed of every random process of the plant.
-  double laps = 1.0;       ///< --laps: figure-8 laps to drive, in (0, 1000].
+  /// --seeds A-B (compare only): every seed from A to B instead of --seed; empty: --seed.
+  std::string seeds;
+  double laps = 1.0;  ///< --laps: laps of a closed path to drive, in (0, 1000].
+  /// --trajectory: a trajectory file (trajectory_file.hpp) to follow instead of the figure-8.
+  std::string trajectory_path;
+  /// --start-s: the tractor starts on the path at this arc length, m, aligned with it, the
+  /// trailer L_d + L_i behind; on an open path in [L_d + L_i, length).
+  double start_s_m = 5.0;
   int horizon_steps = control::HorizonOptions{}.horizon_steps;  ///< --horizon: N >= 1.
-  double dt_s = control::HorizonOptions{}.dt_s;                 ///< --dt: sample time Ts, s; > 0.
+  /// --dt: sample time Ts = the loop's period, s, in (0.01, 1] (runtime::LoopOptions).
+  double dt_s = control::HorizonOptions{}.dt_s;
   std::string solver = "rti";  ///< --solver: "rti" (real-time iteration) or "ipopt".
   std::string qp = "riccati";  ///< --qp: the RTI's QP method, "riccati" or "condensed".
   /// --estimator: the moving horizon estimator's solver, "rti" (real-time Gauss-Newton) or
@@ -67,13 +76,29 @@ struct RunArgs {
   std::string csv_path;   ///< --csv: per-sample output file (sim only); empty = none.
 };
 
-/// Checks `args` and builds the closed-loop options of one run; `args.controller` is used (and
-/// checked) only when `with_controller`. Throws std::invalid_argument whose message names the
-/// flag and the value, e.g. "--laps must be finite and in (0, 1000] (got 0)" or "--scenario:
-/// unknown scenario 'x' (known: ideal, wet-grass, constant-slip)"; then runs
-/// ClosedLoopOptions::validate(). Does not touch the output files.
-[[nodiscard]] control::ClosedLoopOptions make_closed_loop_options(const RunArgs& args,
-                                                                  bool with_controller);
+/// What one simulated run of `sim`, `compare` or `bench` runs.
+struct RunPlan {
+  /// The simulation: the runtime's defaults with the flags applied (the controllers, the
+  /// estimator solver and the kinematics it assumes, matched to the scenario's plant as the
+  /// scenario's own speed; loop period Ts; engage at start), the vehicle (scenario, seed,
+  /// start), the path (always set: the figure-8 or the trajectory) and the laps.
+  simulation::SimulationOptions options;
+  std::string path_name;  ///< "figure-8" or the trajectory's name.
+};
+
+/// Sets the sample time Ts (--dt) of `options`: the controllers' shooting interval, the loop's
+/// period, and what the runtime and the vehicle bound by the period (the GNSS phase step at
+/// most period / 10, the watchdog and the vehicle's command timeout at least twice the period;
+/// otherwise their defaults). Does not validate.
+void set_sample_time(simulation::SimulationOptions& options, double dt_s);
+
+/// Checks `args` and builds the run; `args.controller` is used (and checked) only when
+/// `with_controller` (else the structure is centralized). Reads and imports --trajectory.
+/// Throws std::invalid_argument whose message names the flag and the value, e.g. "--laps must
+/// be finite and in (0, 1000] (got 0)" or "--scenario: unknown scenario 'x' (known: ideal,
+/// wet-grass, constant-slip)"; then validates the simulation options. Does not touch the
+/// output files.
+[[nodiscard]] RunPlan make_run_plan(const RunArgs& args, bool with_controller);
 
 /// A CLI11 validator accepting decimal digits only: CLI11 would wrap "-3" into a huge unsigned
 /// seed. Its message: "must be a non-negative integer (got '-3')".

@@ -1,6 +1,7 @@
 #include "csv_writer.hpp"
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <initializer_list>
 #include <string>
@@ -8,7 +9,7 @@
 namespace hitch::app {
 namespace {
 
-constexpr std::array<std::string_view, 53> kColumns{
+constexpr std::array<std::string_view, 59> kColumns{
     // sample
     "index", "time_s",
     // true state
@@ -30,7 +31,9 @@ constexpr std::array<std::string_view, 53> kColumns{
     "agent0_name", "agent0_status", "agent0_iterations", "agent0_preparation_ms",
     "agent0_feedback_ms", "agent0_overall_ms", "agent0_fallback", "agent1_name", "agent1_status",
     "agent1_iterations", "agent1_preparation_ms", "agent1_feedback_ms", "agent1_overall_ms",
-    "agent1_fallback"};
+    "agent1_fallback",
+    // the supervisor and the loop's own (estimated) errors
+    "state", "faults", "trip_faults", "steering", "est_tractor_error_m", "est_trailer_error_m"};
 
 constexpr double kMsPerS = 1000.0;
 
@@ -42,10 +45,12 @@ void put(std::string& line, double value) {
   line.append(buf, static_cast<std::size_t>(n > 0 ? n : 0));
 }
 
-void put(std::string& line, int value) {
+void put(std::string& line, std::int64_t value) {
   if (!line.empty()) line += ',';
   line += std::to_string(value);
 }
+
+void put(std::string& line, int value) { put(line, static_cast<std::int64_t>(value)); }
 
 void put(std::string& line, std::string_view text) {
   if (!line.empty()) line += ',';
@@ -78,38 +83,45 @@ CsvSampleWriter::CsvSampleWriter(std::ostream& out) : out_(out) {
   out_ << line_;
 }
 
-void CsvSampleWriter::on_sample(const control::SampleRecord& r) {
+void CsvSampleWriter::on_sample(const runtime::SampleTelemetry& t,
+                                const simulation::VehicleTruth& truth) {
   line_.clear();
-  put(line_, r.index);
-  put(line_, r.time_s);
-  for (int i = 0; i < control::kStateDim; ++i) put(line_, r.true_state(i));
-  for (int i = 0; i < control::kStateDim; ++i) put(line_, r.estimate(i));
-  put(line_, r.true_steer_rad(control::kDeltaT));
-  put(line_, r.true_steer_rad(control::kDeltaI));
-  put(line_, r.measured_steer_rad(control::kDeltaT));
-  put(line_, r.measured_steer_rad(control::kDeltaI));
-  put(line_, r.true_slip.mu);
-  put(line_, r.true_slip.kappa);
-  put(line_, r.true_slip.eta);
-  put(line_, r.estimated_slip.mu);
-  put(line_, r.estimated_slip.kappa);
-  put(line_, r.estimated_slip.eta);
-  put(line_, control::to_string(r.estimator_status));
-  put(line_, r.estimator_preparation_s * kMsPerS);
-  put(line_, r.estimator_feedback_s * kMsPerS);
-  for (const control::Pose2* p : {&r.tractor_reference, &r.trailer_reference}) {
+  put(line_, static_cast<std::int64_t>(t.index));
+  put(line_, truth.time_s);
+  for (int i = 0; i < control::kStateDim; ++i) put(line_, truth.state(i));
+  for (int i = 0; i < control::kStateDim; ++i) put(line_, t.estimate(i));
+  put(line_, truth.steer_rad(control::kDeltaT));
+  put(line_, truth.steer_rad(control::kDeltaI));
+  put(line_, t.measured_steer_rad(control::kDeltaT));
+  put(line_, t.measured_steer_rad(control::kDeltaI));
+  put(line_, truth.slip.mu);
+  put(line_, truth.slip.kappa);
+  put(line_, truth.slip.eta);
+  put(line_, t.slip.mu);
+  put(line_, t.slip.kappa);
+  put(line_, t.slip.eta);
+  put(line_, control::to_string(t.estimator_status));
+  put(line_, t.estimator_preparation_s * kMsPerS);
+  put(line_, t.estimator_feedback_s * kMsPerS);
+  for (const control::Pose2* p : {&t.tractor_reference, &t.trailer_reference}) {
     put(line_, p->x_m);
     put(line_, p->y_m);
     put(line_, p->yaw_rad);
   }
-  put(line_, r.command.tractor_rad);
-  put(line_, r.command.trailer_rad);
-  put(line_, r.tractor_error_m);
-  put(line_, r.tractor_on_curve ? 1 : 0);
-  put(line_, r.trailer_error_m);
-  put(line_, r.trailer_on_curve ? 1 : 0);
-  put_agent(line_, r.agents, 0);
-  put_agent(line_, r.agents, 1);
+  put(line_, t.command.tractor_rad);
+  put(line_, t.command.trailer_rad);
+  put(line_, truth.tractor_error_m);
+  put(line_, truth.tractor_on_curve ? 1 : 0);
+  put(line_, truth.trailer_error_m);
+  put(line_, truth.trailer_on_curve ? 1 : 0);
+  put_agent(line_, t.agents, 0);
+  put_agent(line_, t.agents, 1);
+  put(line_, runtime::to_string(t.state));
+  put(line_, static_cast<std::int64_t>(t.faults));
+  put(line_, static_cast<std::int64_t>(t.trip_faults));
+  put(line_, t.steering ? 1 : 0);
+  put(line_, t.tractor_error_m);
+  put(line_, t.trailer_error_m);
   line_ += '\n';
   out_ << line_;
   ++rows_;

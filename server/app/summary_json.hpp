@@ -56,6 +56,16 @@ namespace hitch::app {
 [[nodiscard]] std::string format_table_i(const std::vector<control::RunSummary>& runs,
                                          bool with_paper);
 
+/// Table I of runs on several seeds, one row per run: controller, seed, mean / max errors as in
+/// format_table_i(), no paper rows. Ends with a newline.
+[[nodiscard]] std::string format_table_i_seeds(const std::vector<control::RunSummary>& runs);
+
+/// Table I of per-structure means over `seeds` seeds (sim_report.hpp, mean_over_seeds()): one
+/// row per structure labelled "mean of N seeds", each followed by the paper's row. Ends with a
+/// newline.
+[[nodiscard]] std::string format_table_i_mean(const std::vector<control::RunSummary>& means,
+                                              int seeds);
+
 /// Table II as fixed-width text: per agent of each run, "simulated" rows for median, p95 and max
 /// of preparation, feedback and overall times in ms and, when `with_paper`, the paper's single
 /// reported value labelled "paper (field)". Ends with a newline.

@@ -123,6 +123,62 @@ std::string format_table_i(const std::vector<RunSummary>& runs, bool with_paper)
   return out;
 }
 
+std::string format_table_i_seeds(const std::vector<RunSummary>& runs) {
+  std::string out = "Table I per seed: Euclidean tracking error, m (simulated: mean / max)\n";
+  append_line(out, {pad_right("controller", kControllerW), pad_right("seed", kSourceW),
+                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
+                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
+  append_line(
+      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
+            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  for (const auto& run : runs) {
+    const control::TrackingErrors& e = run.metrics.errors;
+    append_line(out, {pad_right(run.controller, kControllerW),
+                      pad_right(std::to_string(run.seed), kSourceW), error_cell(e.tractor_straight),
+                      error_cell(e.tractor_curved), error_cell(e.trailer_straight),
+                      error_cell(e.trailer_curved)});
+  }
+  if (runs.empty()) out += "  (no runs)\n";
+  return out;
+}
+
+std::string format_table_i_mean(const std::vector<RunSummary>& means, int seeds) {
+  const std::string source = "mean of " + std::to_string(seeds);
+  std::string out = "Table I: Euclidean tracking error, m, over " + std::to_string(seeds) +
+                    " seeds (" + source +
+                    ": the seeds' mean / max averaged; paper (field): "
+                    "mean)\n";
+  append_line(out, {pad_right("controller", kControllerW), pad_right("source", kSourceW),
+                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
+                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
+  append_line(
+      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
+            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  for (const auto& run : means) {
+    const control::TrackingErrors& e = run.metrics.errors;
+    append_line(out, {pad_right(run.controller, kControllerW), pad_right(source, kSourceW),
+                      error_cell(e.tractor_straight), error_cell(e.tractor_curved),
+                      error_cell(e.trailer_straight), error_cell(e.trailer_curved)});
+    const control::PaperTableIRow* paper = control::find_paper_table_i(run.controller);
+    if (paper != nullptr) {
+      append_line(
+          out,
+          {pad_right(run.controller, kControllerW), pad_right(kPaper, kSourceW),
+           paper_error_cell(paper->tractor_straight_m), paper_error_cell(paper->tractor_curved_m),
+           paper_error_cell(paper->trailer_straight_m), paper_error_cell(paper->trailer_curved_m)});
+    }
+  }
+  for (const auto& run : means) {
+    const control::RunMetrics& m = run.metrics;
+    out += "  " + run.controller + ": " + std::to_string(m.samples) +
+           " samples in all; solver failures " + std::to_string(m.solver_failures) +
+           ", fallback commands " + std::to_string(m.fallback_commands) + ", bound violations " +
+           std::to_string(m.bound_violations) + "\n";
+  }
+  out += "  paper (field): real tractor-trailer on bumpy wet grass (Table I)\n";
+  return out;
+}
+
 std::string format_table_ii(const std::vector<RunSummary>& runs, bool with_paper) {
   std::string out = with_paper
                         ? "Table II: execution time per sample, ms (simulated: median / p95 / "

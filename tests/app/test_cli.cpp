@@ -1,6 +1,7 @@
 /// \file
 /// End-to-end tests of the `hitch` executable (HITCH_EXE): help, version, argument errors, and
-/// short `sim` / `compare` runs with their JSON and CSV outputs. Each test spawns the binary with
+/// short `sim` / `compare` runs (the shipped control loop against the virtual vehicle) with their
+/// JSON and CSV outputs, trajectory files and seed ranges. Each test spawns the binary with
 /// posix_spawn, capturing stdout, stderr and the exit code. Short laps keep them fast.
 
 #include <gtest/gtest.h>
@@ -94,7 +95,13 @@ const std::vector<std::string> kCsvColumns{"index",
                                            "agent1_preparation_ms",
                                            "agent1_feedback_ms",
                                            "agent1_overall_ms",
-                                           "agent1_fallback"};
+                                           "agent1_fallback",
+                                           "state",
+                                           "faults",
+                                           "trip_faults",
+                                           "steering",
+                                           "est_tractor_error_m",
+                                           "est_trailer_error_m"};
 
 using CliTest = hitch::testing::HitchProcessTest;
 
@@ -112,9 +119,11 @@ TEST_F(CliTest, AppHelpListsSubcommandsAndExitsZero) {
 TEST_F(CliTest, SimHelpMentionsEveryFlag) {
   const Outcome o = run({"sim", "--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
-  for (const char* flag : {"--controller", "--scenario", "--seed", "--laps", "--json", "--csv",
-                           "--horizon", "--dt", "--solver", "--qp", "--estimator", "rti", "ipopt",
-                           "riccati", "condensed", "centralized", "wet-grass", "--agent-threads"}) {
+  for (const char* flag :
+       {"--controller", "--scenario", "--seed",    "--laps",      "--json",      "--csv",
+        "--horizon",    "--dt",       "--solver",  "--qp",        "--estimator", "rti",
+        "ipopt",        "riccati",    "condensed", "centralized", "wet-grass",   "--agent-threads",
+        "--trajectory", "--start-s"}) {
     EXPECT_NE(o.out.find(flag), std::string::npos) << flag << "\n" << o.out;
   }
 }
@@ -122,8 +131,8 @@ TEST_F(CliTest, SimHelpMentionsEveryFlag) {
 TEST_F(CliTest, CompareHelpMentionsEveryFlag) {
   const Outcome o = run({"compare", "--help"});
   EXPECT_EQ(o.exit_code, 0) << o.err;
-  for (const char* flag :
-       {"--scenario", "--seed", "--laps", "--json", "--horizon", "--dt", "--agent-threads"}) {
+  for (const char* flag : {"--scenario", "--seed", "--seeds", "--laps", "--json", "--horizon",
+                           "--dt", "--agent-threads", "--trajectory", "--start-s"}) {
     EXPECT_NE(o.out.find(flag), std::string::npos) << flag << "\n" << o.out;
   }
   EXPECT_EQ(o.out.find("--csv"), std::string::npos) << o.out;
@@ -220,6 +229,28 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"ZeroHorizon", sim_with({"--horizon", "0"}), {"--horizon", "got 0"}, true},
         BadArgs{"NegativeDt", sim_with({"--dt", "-1"}), {"--dt", "got -1"}, true},
         BadArgs{"ZeroDt", sim_with({"--dt", "0"}), {"--dt", "got 0"}, true},
+        BadArgs{"DtLongerThanTheLoopAllows", sim_with({"--dt", "2"}), {"--dt", "got 2"}, true},
+        BadArgs{"MissingTrajectory",
+                sim_with({"--trajectory", "@DIR@no/such/path.csv"}),
+                {"--trajectory", "no/such/path.csv"},
+                true},
+        BadArgs{"CompareMissingTrajectory",
+                {"compare", "--scenario", "ideal", "--trajectory", "@DIR@nothing.json"},
+                {"--trajectory", "nothing.json"},
+                true},
+        BadArgs{"StartSNotANumber", sim_with({"--start-s", "x"}), {"--start-s", "x"}, false},
+        BadArgs{"SeedsBackwards",
+                {"compare", "--scenario", "ideal", "--seeds", "5-2"},
+                {"--seeds", "'5-2'"},
+                true},
+        BadArgs{"SeedsNotARange",
+                {"compare", "--scenario", "ideal", "--seeds", "3"},
+                {"--seeds", "'3'"},
+                true},
+        BadArgs{"SeedsAndSeed",
+                {"compare", "--scenario", "ideal", "--seeds", "1-2", "--seed", "4"},
+                {"--seed"},
+                false},
         BadArgs{"JsonInMissingDirectory",
                 sim_with({"--json", "@DIR@no/such/dir/run.json"}),
                 {"--json", "no/such/dir/run.json"},
@@ -296,21 +327,114 @@ TEST_F(CliTest, SimWritesJsonAndCsvThatAgree) {
   EXPECT_EQ(s.at("timing_ms")[0].at("agent"), "centralized");
   EXPECT_EQ(s.at("bound_violations").get<int>(), 0);
 
+  const json& sim = s.at("simulation");
+  EXPECT_EQ(sim.at("ended"), "laps_completed");
+  EXPECT_EQ(sim.at("state"), "engaged");
+  EXPECT_EQ(sim.at("path").at("name"), "figure-8");
+  EXPECT_TRUE(sim.at("path").at("closed").get<bool>());
+  EXPECT_DOUBLE_EQ(sim.at("start_s_m").get<double>(), 5.0);
+  const int engaged_at = sim.at("engaged_at_sample").get<int>();
+  EXPECT_GT(engaged_at, 0);
+  EXPECT_LE(engaged_at, 20);
+
+  // Every sample is a row, warm-up included; the summary counts the engaged ones.
   const std::vector<std::string> lines = read_lines(csv_path);
   ASSERT_GE(lines.size(), 2u);
   EXPECT_EQ(split(lines[0], ','), kCsvColumns);
   const int samples = s.at("samples").get<int>();
   EXPECT_GT(samples, 0);
-  EXPECT_EQ(static_cast<int>(lines.size()) - 1, samples);
+  EXPECT_EQ(static_cast<int>(lines.size()) - 1, sim.at("samples").get<int>());
+  int engaged = 0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> cells = split(lines[i], ',');
     ASSERT_EQ(cells.size(), kCsvColumns.size()) << "row " << i << ": " << lines[i];
     EXPECT_EQ(cells[0], std::to_string(i - 1));
+    EXPECT_EQ(cells[46], "");  // agent1_name: slot unused
+    EXPECT_EQ(cells[52], "");  // agent1_fallback
+    const bool is_engaged = cells[53] == "engaged";
+    EXPECT_EQ(is_engaged, static_cast<int>(i) - 1 >= engaged_at) << "row " << i;
+    EXPECT_EQ(cells[56], is_engaged ? "1" : "0");  // steering
+    if (!is_engaged) continue;
+    ++engaged;
     EXPECT_EQ(cells[24], "converged");    // estimator_status
     EXPECT_EQ(cells[39], "centralized");  // agent0_name
-    EXPECT_EQ(cells[46], "");             // agent1_name: slot unused
-    EXPECT_EQ(cells[52], "");             // agent1_fallback
+    EXPECT_EQ(cells[54], "0");            // faults
   }
+  EXPECT_EQ(engaged, samples);
+}
+
+/// A trajectory file in `dir`.
+std::string write_file(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST_F(CliTest, SimFollowsAClosedTrajectoryFileForItsLaps) {
+  // A 20 m x 10 m headland loop with 6 m turns: about 78 m.
+  const std::string loop = write_file(file("loop.json"), R"({"name": "headland loop",
+    "closed": true, "segments": [
+      {"type": "line", "start": [0, -6], "end": [20, -6]},
+      {"type": "arc", "center": [20, 0], "radius": 6, "start_angle_deg": -90, "sweep_deg": 180},
+      {"type": "line", "start": [20, 6], "end": [0, 6]},
+      {"type": "arc", "center": [0, 0], "radius": 6, "start_angle_deg": 90, "sweep_deg": 180}]})");
+  const fs::path json_path = file("run.json");
+  const Outcome o = run({"sim", "--controller", "centralized", "--scenario", "wet-grass",
+                         "--trajectory", loop, "--laps", "0.5", "--json", json_path.string()});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("path headland loop (closed"), std::string::npos) << o.out;
+  EXPECT_EQ(o.err.find("warning"), std::string::npos) << o.err;
+  const json s = json::parse(read_text(json_path));
+  expect_summary_shape(s);
+  const json& sim = s.at("simulation");
+  EXPECT_EQ(sim.at("ended"), "laps_completed");
+  EXPECT_EQ(sim.at("path").at("name"), "headland loop");
+  EXPECT_NEAR(sim.at("path").at("length_m").get<double>(), 40.0 + 12.0 * 3.14159265, 1e-3);
+  EXPECT_GE(sim.at("laps").get<double>(), 0.5);
+  EXPECT_GT(s.at("errors_m").at("tractor").at("curved").at("samples").get<int>(), 50);
+  EXPECT_LT(s.at("errors_m").at("tractor").at("straight").at("mean").get<double>(), 0.1);
+}
+
+TEST_F(CliTest, SimFollowsAnOpenCsvTrajectoryFromItsStart) {
+  std::string csv = "x_m,y_m\n";
+  for (int i = 0; i <= 40; ++i) csv += std::to_string(i) + ",0\n";
+  const std::string line = write_file(file("row.csv"), csv);
+  const fs::path json_path = file("run.json");
+  const Outcome o = run({"sim", "--controller", "decentralized", "--scenario", "ideal",
+                         "--trajectory", line, "--start-s", "3", "--json", json_path.string()});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const json s = json::parse(read_text(json_path));
+  const json& sim = s.at("simulation");
+  EXPECT_EQ(sim.at("path").at("name"), "row");  // the file's stem
+  EXPECT_FALSE(sim.at("path").at("closed").get<bool>());
+  EXPECT_DOUBLE_EQ(sim.at("start_s_m").get<double>(), 3.0);
+  EXPECT_GE(sim.at("engaged_at_sample").get<int>(), 0);
+  // Driven to its end: 37 m from s = 3 m. There guidance hands the steering back, or the
+  // tractor passes the end point.
+  EXPECT_NEAR(sim.at("progress_m").get<double>(), 37.0, 0.5);
+  const std::string ended = sim.at("ended").get<std::string>();
+  EXPECT_TRUE(ended == "path_end" || (ended == "disengaged" && sim.at("state") == "standby"))
+      << sim;
+  EXPECT_EQ(o.err.find("warning"), std::string::npos) << o.err;
+  EXPECT_GT(s.at("samples").get<int>(), 300);
+  EXPECT_LT(s.at("errors_m").at("tractor").at("straight").at("max").get<double>(), 0.1);
+}
+
+TEST_F(CliTest, ARejectedTrajectoryFileExitsTwoListingItsProblems) {
+  const std::string bad = write_file(file("bad.csv"), "x_m,y_m\n0,0\n1,zero\n2,0\n");
+  const Outcome o = run(sim_with({"--trajectory", bad}));
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("hitch: error: --trajectory: '" + bad + "' was rejected"), std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find("line 3"), std::string::npos) << o.err;
+  EXPECT_EQ(o.err.find("hitch: running"), std::string::npos) << o.err;
+
+  // Too short a start on an open path: the trailer would begin before the path.
+  const std::string row = write_file(file("row.csv"), "x_m,y_m\n0,0\n10,0\n20,0\n");
+  const Outcome start = run(sim_with({"--trajectory", row, "--start-s", "1"}));
+  EXPECT_EQ(start.exit_code, 2);
+  EXPECT_NE(start.err.find("--start-s must be in [2.4, 20) m on the open path 'row'"),
+            std::string::npos)
+      << start.err;
 }
 
 /// errors_m and samples of a `sim --json` run: the deterministic part of the summary.
@@ -369,6 +493,46 @@ TEST_F(CliTest, CompareRunsTheThreeStructures) {
     EXPECT_EQ(r.at("seed").get<int>(), 2);
   }
   EXPECT_EQ(names, (std::set<std::string>{"centralized", "decentralized", "distributed"}));
+}
+
+TEST_F(CliTest, CompareOverSeedsReportsEachSeedTheMeansAndThePaperOrdering) {
+  const fs::path json_path = file("seeds.json");
+  const Outcome o = run({"compare", "--scenario", "ideal", "--laps", "0.03", "--seeds", "4-5",
+                         "--json", json_path.string()});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  for (const char* text : {"Table I per seed", "mean of 2", "paper (field)",
+                           "centralized <= distributed", "Trailer at least as good", "Table II"}) {
+    EXPECT_NE(o.out.find(text), std::string::npos) << text << "\n" << o.out;
+  }
+  const json c = json::parse(read_text(json_path));
+  ASSERT_EQ(c.at("runs").size(), 6u);
+  std::multiset<int> seeds;
+  for (const json& r : c.at("runs")) {
+    expect_summary_shape(r);
+    seeds.insert(r.at("seed").get<int>());
+  }
+  EXPECT_EQ(seeds, (std::multiset<int>{4, 4, 4, 5, 5, 5}));
+  EXPECT_EQ(c.at("seeds").at("first").get<int>(), 4);
+  EXPECT_EQ(c.at("seeds").at("last").get<int>(), 5);
+  ASSERT_EQ(c.at("mean").size(), 3u);
+  for (const json& m : c.at("mean")) {
+    EXPECT_EQ(m.at("seeds").get<int>(), 2);
+    // The mean of the two seeds' means.
+    double sum = 0.0;
+    for (const json& r : c.at("runs")) {
+      if (r.at("controller") == m.at("controller")) {
+        sum += r.at("errors_m").at("trailer").at("curved").at("mean").get<double>();
+      }
+    }
+    EXPECT_NEAR(m.at("errors_m").at("trailer").at("curved").at("mean").get<double>(), sum / 2,
+                1e-12);
+  }
+  ASSERT_EQ(c.at("paper_order").at("pairs").size(), 3u);
+  for (const json& p : c.at("paper_order").at("pairs")) {
+    EXPECT_EQ(p.at("seeds").get<int>(), 2);
+    EXPECT_LE(p.at("trailer_straight").get<int>(), 2);
+  }
+  EXPECT_EQ(c.at("paper_order").at("trailer_at_least_tractor_on_straights").size(), 3u);
 }
 
 }  // namespace

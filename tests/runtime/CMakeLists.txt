@@ -2,11 +2,11 @@ hitch_add_test(test_supervisor test_supervisor.cpp)
 target_link_libraries(test_supervisor PRIVATE hitch::runtime)
 
 hitch_add_test(test_control_loop test_control_loop.cpp)
-target_link_libraries(test_control_loop PRIVATE hitch::runtime hitch::vehicle)
+target_link_libraries(test_control_loop PRIVATE hitch::runtime hitch::vehicle hitch::simulation)
 
 # Real time between two processes for ~3 minutes: alone (RUN_SERIAL), see the file comment.
 add_executable(test_udp_lap test_udp_lap.cpp)
-target_link_libraries(test_udp_lap PRIVATE hitch::control nlohmann_json::nlohmann_json GTest::gtest
+target_link_libraries(test_udp_lap PRIVATE hitch::simulation nlohmann_json::nlohmann_json GTest::gtest
                                            GTest::gtest_main hitch::warnings)
 target_include_directories(test_udp_lap PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(test_udp_lap DISCOVERY_TIMEOUT 60

@@ -9,7 +9,7 @@
 #include <random>
 
 #include "hitch/control/path/figure_eight.hpp"
-#include "hitch/control/sim/closed_loop.hpp"
+#include "hitch/simulation/run.hpp"
 #include "hitch/vio/j1939.hpp"
 #include "runtime/lockstep_rig.hpp"
 #include "support/count_allocations.hpp"
@@ -32,10 +32,11 @@ void expect_within(double value, double reference, double relative, const char* 
       << what << ": " << value << " vs " << reference;
 }
 
+/// The same lap through hitch::simulation (`hitch sim`): its Table I from the vehicle's truth
+/// at the loop's samples, against which the vehicle's own tracking samples are compared.
 control::RunMetrics in_process_metrics() {
-  control::ClosedLoopOptions o;
-  o.scenario = control::scenario_by_name("wet-grass");
-  return control::run_closed_loop(o, nullptr).summary.metrics;
+  simulation::SimulationOptions o;  // wet-grass, seed 1, centralized, one lap
+  return simulation::run_simulation(o, nullptr).summary.metrics;
 }
 
 /// Drives until the vehicle completed `laps`; returns false if the sample budget ran out.

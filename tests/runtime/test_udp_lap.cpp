@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "hitch/control/sim/closed_loop.hpp"
+#include "hitch/simulation/run.hpp"
 #include "support/background_process.hpp"
 #include "support/hitch_process.hpp"
 
@@ -110,9 +110,8 @@ TEST_F(UdpLap, LapWithTheVehicleInAnotherProcessTracksLikeTheSimulation) {
   ASSERT_EQ(serve_exit, 0) << serve_log;
 
   const nlohmann::json v = nlohmann::json::parse(testing::read_text(vehicle_json));
-  control::ClosedLoopOptions o;
-  o.scenario = control::scenario_by_name("wet-grass");
-  const control::RunMetrics sim = control::run_closed_loop(o, nullptr).summary.metrics;
+  simulation::SimulationOptions o;  // the same loop and vehicle on simulated time, one lap
+  const control::RunMetrics sim = simulation::run_simulation(o, nullptr).summary.metrics;
   const auto& e = v.at("errors_m");
   struct Row {
     const char* body;
