@@ -277,7 +277,9 @@ int run_cli(int argc, char** argv) {
         ->type_name("A-B")
         ->excludes(compare->get_option("--seed"));
     compare
-        ->add_option("--json", compare_args.json_path, "Write {\"runs\": [summary, ...]} as JSON")
+        ->add_option("--json", compare_args.json_path,
+                     "Write {\"runs\": [summary, ...]} as JSON (with --seeds also the seeds, the "
+                     "means and the paper's ordering)")
         ->type_name("FILE");
 
     BenchArgs bench_args;
