@@ -63,7 +63,7 @@ ProfileArgs parse(int argc, char** argv) {
   return a;
 }
 
-/// The plant, the references and the controller of the closed loop (as sim/closed_loop.cpp).
+/// The plant, the references and the controller of a closed loop: measure, references, step.
 struct Loop {
   explicit Loop(const ProfileArgs& a)
       : scenario(scenario_by_name("wet-grass")),

@@ -35,7 +35,7 @@ VirtualVehicle::VirtualVehicle(const VirtualVehicleOptions& options)
                                        options_.scenario.trailer_actuator.max_angle_rad},
                kExpectedSamples),
       speed_mps_(options_.scenario.speed_mps) {
-  // Start aligned with the path, the trailer straight behind (as control::run_closed_loop).
+  // Start aligned with the path, the trailer straight behind it.
   const control::PathPoint start = path_->at(options_.start_s_m);
   const control::VehicleGeometry& g = options_.scenario.geometry;
   const double behind_m = g.hitch_offset_m + g.trailer_drawbar_m;
@@ -228,7 +228,7 @@ void VirtualVehicle::advance(double now_s) noexcept {
 }
 
 void VirtualVehicle::project_truth() noexcept {
-  // Windows as in run_closed_loop (2 m back, 6 m ahead), but evaluated every tick.
+  // Windows of 2 m back and 6 m ahead (the reference trackers'), evaluated every tick.
   const auto project = [this](TruthTrack& track, double x_m, double y_m) {
     track.last = path_->project_near(x_m, y_m, track.s_hint_m, 2.0, 6.0);
     track.s_hint_m = track.last.s_m;

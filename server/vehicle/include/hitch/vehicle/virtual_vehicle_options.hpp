@@ -25,7 +25,7 @@ struct VirtualVehicleOptions {
   /// along it; it only starts on it and measures.
   std::shared_ptr<const control::Path> path;
   /// The tractor starts at this arc length of the path, m, aligned with the path's tangent, the
-  /// trailer straight behind it (as control::run_closed_loop). Finite.
+  /// trailer straight behind it. Finite.
   double start_s_m = 5.0;
   /// Origin of the east/north frame; the GNSS positions are sent in WGS84 about it. It must be
   /// the one the controller uses (both default to vio::kDefaultFieldOrigin).
