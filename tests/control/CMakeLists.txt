@@ -1,4 +1,4 @@
-set(control_tests test_model test_path test_reference test_plant test_ocp test_ipopt_solver
+set(control_tests test_model test_path test_path_acquisition test_reference test_plant test_ocp test_ipopt_solver
     test_controllers test_metrics test_closed_loop test_box_qp
     test_estimator)
 foreach(t IN LISTS control_tests)

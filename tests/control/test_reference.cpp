@@ -113,12 +113,12 @@ TEST(BodyReferenceTracker, SpacingIsSpeedTimesDtOnAStraight) {
   }
 }
 
-TEST(BodyReferenceTracker, PointsStopAtTheEndOfAnOpenPath) {
+TEST(BodyReferenceTracker, PointsRunOnStraightPastTheEndOfAnOpenPath) {
   BodyReferenceTracker tracker(straight(), HorizonReferenceOptions{});
   HorizonReference ref(30);
   tracker.update(99.0, -0.2, 0.0, ref);
   EXPECT_NEAR(ref.pose(0, 5), 99.5, 1e-12);
-  for (int k = 10; k <= 30; ++k) EXPECT_NEAR(ref.pose(0, k), 100.0, 1e-12) << k;
+  for (int k = 10; k <= 30; ++k) EXPECT_NEAR(ref.pose(0, k), 99.0 + 0.1 * k, 1e-12) << k;
 }
 
 TEST(BodyReferenceTracker, SpacingAlongTheFigureEightCircles) {

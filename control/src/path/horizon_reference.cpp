@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -72,7 +73,10 @@ void BodyReferenceTracker::update(double x_m, double y_m, double yaw_hint_rad,
 
   PathProjection projection;
   if (!initialised_) {
-    projection = path.project(x_m, y_m);
+    // (Re)acquisition: the nearest point the body is driving along, never one that runs the
+    // other way; the plain nearest point only when no point of the path faces its heading.
+    const std::optional<PathProjection> ahead = path.project_heading_aware(x_m, y_m, yaw_hint_rad);
+    projection = ahead ? *ahead : path.project(x_m, y_m);
     progress_m_ = 0.0;
   } else {
     projection =
@@ -90,7 +94,7 @@ void BodyReferenceTracker::update(double x_m, double y_m, double yaw_hint_rad,
   double previous_tangent_rad = 0.0;
   double yaw_rad = 0.0;
   for (int k = 0; k <= n; ++k) {
-    const PathPoint point = path.at(projection.s_m + spacing_m * k);
+    const PathPoint point = path.at_extended(projection.s_m + spacing_m * k);
     if (k == 0) {
       yaw_rad = point.tangent_rad;
       if (std::isfinite(yaw_hint_rad)) {

@@ -238,6 +238,18 @@ PathPoint Path::at(double s_m) const noexcept {
   return point;
 }
 
+PathPoint Path::at_extended(double s_m) const noexcept {
+  if (closed_ || !std::isfinite(s_m) || (s_m >= 0.0 && s_m <= length_m_)) return at(s_m);
+  const bool past_end = s_m > length_m_;
+  PathPoint point = at(past_end ? length_m_ : 0.0);
+  const double beyond_m = past_end ? s_m - length_m_ : s_m;  // > 0 past the end, < 0 before
+  point.x_m += beyond_m * std::cos(point.tangent_rad);
+  point.y_m += beyond_m * std::sin(point.tangent_rad);
+  point.s_m = s_m;
+  point.curvature_per_m = 0.0;
+  return point;
+}
+
 void Path::project_segment(std::size_t index, const Eigen::Vector2d& p, double u_lo_m,
                            double u_hi_m, Candidate& best) const noexcept {
   const auto consider = [&](const Eigen::Vector2d& foot, double u_m) {
@@ -297,6 +309,39 @@ PathProjection Path::project(double x_m, double y_m) const noexcept {
   const Eigen::Vector2d p(x_m, y_m);
   Candidate best;
   project_range(p, 0.0, length_m_, best);
+  return finish(p, best);
+}
+
+std::optional<PathProjection> Path::project_heading_aware(double x_m, double y_m,
+                                                          double yaw_rad) const noexcept {
+  if (!std::isfinite(yaw_rad) || !std::isfinite(x_m) || !std::isfinite(y_m)) return std::nullopt;
+  const Eigen::Vector2d p(x_m, y_m);
+  Candidate best;
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    const SegmentInfo& seg = info_[i];
+    const auto* arc = std::get_if<ArcSegment>(&segments_[i]);
+    if (arc == nullptr) {
+      if (std::cos(seg.tangent_rad - yaw_rad) >= 0.0)
+        project_segment(i, p, 0.0, seg.length_m, best);
+      continue;
+    }
+    // With theta = u / r in [0, |sweep|] the tangent is start_angle + sign (theta + pi / 2); it
+    // equals yaw_rad at theta_c = sign (yaw - start_angle) - pi / 2 (mod 2 pi), and is within
+    // 90 deg of it for theta in [theta_c - pi / 2, theta_c + pi / 2] (mod 2 pi). Three copies of
+    // that interval cover every theta of a sweep of at most 2 pi.
+    const double sign = arc_sign(*arc);
+    double theta_c = std::fmod(sign * (yaw_rad - arc->start_angle_rad) - 0.5 * kPi, kTwoPi);
+    if (theta_c < 0.0) theta_c += kTwoPi;
+    const double sweep = std::abs(arc->sweep_rad);
+    for (int k = -1; k <= 1; ++k) {
+      const double lo = std::max(0.0, theta_c + kTwoPi * k - 0.5 * kPi);
+      const double hi = std::min(sweep, theta_c + kTwoPi * k + 0.5 * kPi);
+      if (lo <= hi) {
+        project_segment(i, p, lo * arc->radius_m, std::min(hi * arc->radius_m, seg.length_m), best);
+      }
+    }
+  }
+  if (!best.found) return std::nullopt;
   return finish(p, best);
 }
 

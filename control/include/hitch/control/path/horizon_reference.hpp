@@ -43,9 +43,11 @@ struct HorizonReference {
 };
 
 /// Space-based reference of one body (SPEC 3). Each update projects the body onto the path
-/// within [last s - window_back_m, last s + window_ahead_m] (a global projection on the first
-/// call after reset()), then places N + 1 points spaced speed_mps * dt_s along the path starting
-/// at the projection (wrapping on closed paths, stopping at the end of open ones). Yaw references
+/// within [last s - window_back_m, last s + window_ahead_m] (on the first call after reset(), a
+/// global heading-aware projection: Path::project_heading_aware with yaw_hint_rad, or the plain
+/// nearest point when nothing faces that heading), then places N + 1 points spaced speed_mps *
+/// dt_s along the path starting at the projection (wrapping on closed paths; past the end of an
+/// open path they continue straight along its last tangent, Path::at_extended). Yaw references
 /// are the path tangent, unwrapped so that the first is within pi of yaw_hint_rad and the rest
 /// are continuous along the horizon. One tracker per body; not thread-safe.
 class BodyReferenceTracker {
@@ -53,7 +55,8 @@ class BodyReferenceTracker {
   /// Validates options (std::invalid_argument naming the field) and rejects a null path.
   BodyReferenceTracker(std::shared_ptr<const Path> path, const HorizonReferenceOptions& options);
 
-  /// The next update() projects globally (use at start-up or after a relocation).
+  /// The next update() projects globally, heading-aware (use at start-up, after a relocation,
+  /// or every sample while the body is not being guided, to keep re-acquiring the path).
   void reset() noexcept;
   /// The next update() searches the window around s_m (m, wrapped or clamped onto the path),
   /// and progress_m counts from s_m.

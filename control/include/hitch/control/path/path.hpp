@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -82,6 +83,16 @@ class Path {
   /// [0, length] for open ones; a non-finite s_m is treated as 0. O(log segments).
   [[nodiscard]] PathPoint at(double s_m) const noexcept;
 
+  /// Point at arc length s_m (m), with the ends of an open path continued straight: beyond the
+  /// end (s_m > length) the point lies on the end's tangent line, s_m - length metres past the
+  /// end point, with the end's tangent and zero curvature (before the start likewise, on the
+  /// start's tangent line); point.s_m is s_m itself, unclamped. Closed paths: as at(). A
+  /// non-finite s_m is treated as 0. The horizon reference places its points with it, so that
+  /// near the end of an open path they run on along the last heading instead of piling up on
+  /// the end point (a pile-up asks the NMPC to stay at one point while moving at v, which it
+  /// can only do by circling around it). O(log segments).
+  [[nodiscard]] PathPoint at_extended(double s_m) const noexcept;
+
   /// Arc length s_m (m) mapped into the path's domain: modulo length into [0, length) for closed
   /// paths, clamped to [0, length] for open ones. Non-finite input gives 0.
   [[nodiscard]] double wrap_s(double s_m) const noexcept;
@@ -89,6 +100,18 @@ class Path {
   /// Global nearest point to (x_m, y_m) (metres), over every segment: O(segments). Use it for
   /// initialisation; ties go to the lowest arc length.
   [[nodiscard]] PathProjection project(double x_m, double y_m) const noexcept;
+
+  /// Nearest point to (x_m, y_m) (metres) among the points whose tangent is within 90 deg of
+  /// yaw_rad (rad, the body's heading: cos(tangent - yaw_rad) >= 0), over the whole path:
+  /// O(segments), allocation-free. This is how a body (re)acquires the path: next to two passes
+  /// of a field pattern, or near the figure-8's crossing, it projects onto the one it drives
+  /// along, never onto a pass or a far end that runs the other way (the plain project() picks
+  /// whichever is nearest). On an arc the admissible points form at most two sub-arcs (a half
+  /// circle of tangents intersected with the sweep), searched like project_near's windows. Ties
+  /// go to the lowest arc length. nullopt when no point of the path is within 90 deg of yaw_rad
+  /// (e.g. a straight path and a vehicle facing the other way) or yaw_rad is not finite.
+  [[nodiscard]] std::optional<PathProjection> project_heading_aware(double x_m, double y_m,
+                                                                    double yaw_rad) const noexcept;
 
   /// Nearest point to (x_m, y_m) restricted to arc lengths in
   /// [s_hint_m - window_back_m, s_hint_m + window_ahead_m] (metres; negative windows count as 0).
