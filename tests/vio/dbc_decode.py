@@ -12,7 +12,9 @@ over the identifier as 4 little-endian bytes and data bytes 0..6), again indepen
 Prints one JSON document to stdout:
   {"frames": {NAME: {"id": ID, "signals": [NAME, ...]}, ...},
    "decoded": [{"line": N, "id": ID, "frame": NAME or null,
-                "signals": {NAME: {"raw": INT, "phys": FLOAT}}, "crc_ok": BOOL or null}, ...]}
+                "signals": {NAME: {"raw": INT, "phys": FLOAT, "named": STR or null}},
+                "crc_ok": BOOL or null}, ...]}
+("named" is the value table's name of the raw value, null without one.)
 Exit status: 0 on success, 2 on bad usage or input, 3 when canmatrix cannot be imported.
 """
 
@@ -67,8 +69,10 @@ def main(argv):
             if frame is not None:
                 entry["frame"] = frame.name
                 for name, value in frame.decode(data).items():
+                    named = value.named_value
                     entry["signals"][name] = {"raw": int(value.raw_value),
-                                              "phys": float(value.phys_value)}
+                                              "phys": float(value.phys_value),
+                                              "named": named if isinstance(named, str) else None}
                 if "Crc" in entry["signals"]:
                     expected = crc8_sae_j1850(struct.pack("<I", can_id) + data[:7])
                     entry["crc_ok"] = expected == data[7]

@@ -334,6 +334,20 @@ TEST(CodecProprietary, HeartbeatByteLayout) {
   EXPECT_EQ(r.frame.data, (Bytes{0x02, 0x03, 0x34, 0x12, 0x07, 0x00, 0xFF, 0x46}));
 }
 
+TEST(CodecProprietary, HeartbeatCarriesThePathCompleteReason) {
+  // Standby after the end of the path: byte 5 is kReasonPathComplete (128), clear of the fault
+  // codes 1..32 of a safe state.
+  ControllerHeartbeat hb{
+      ControllerState::kStandby, ControlMode::kCentralized, 0x0102, 0, kReasonPathComplete, 3};
+  const EncodeResult r = encode(hb, kAddr.controller);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.frame.data, (Bytes{0x01, 0x01, 0x02, 0x01, 0x00, 0x80, 0xF3, 0x23}));
+  const auto d = decode_controller_heartbeat(r.frame);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d.message.safe_state_reason, kReasonPathComplete);
+  EXPECT_EQ(d.message.state, ControllerState::kStandby);
+}
+
 std::vector<double> angle_cases() {
   std::vector<double> v{-kMaxProprietaryAngleRad, -1.0, -0.00005, 0.0, 0.00004999, 0.5,
                         kMaxProprietaryAngleRad};

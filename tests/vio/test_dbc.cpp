@@ -34,6 +34,7 @@ struct Expected {
   double value;
   double tolerance;
   double own = kNoOwn;
+  std::string named = {};  ///< The DBC value table's name of the value ("": not checked).
 };
 
 struct Case {
@@ -200,6 +201,30 @@ std::vector<Case> proprietary_cases() {
     add_tail(c, hb.counter);
     cases.push_back(c);
   }
+  // The reasons by name: none, the first and last fault codes, off path, path complete.
+  const std::vector<std::pair<std::uint8_t, std::string>> reasons{
+      {0, "None"},
+      {1, "TractorGnssStale"},
+      {13, "SendFailure"},
+      {14, "OffPath"},
+      {kReasonPathComplete, "PathComplete"}};
+  for (const auto& [reason, name] : reasons) {
+    const ControllerState state =
+        reason == kReasonPathComplete ? ControllerState::kStandby : ControllerState::kSafeState;
+    const ControllerHeartbeat hb{state, ControlMode::kCentralized, 7, 0, reason, 3};
+    const EncodeResult r = encode(hb, kAddr.controller);
+    EXPECT_TRUE(r.ok());
+    const auto own = decode_controller_heartbeat(r.frame).message;
+    Case c{r.frame,
+           "ControllerHeartbeat",
+           {{"ControllerState", en(state), 0.0},
+            {"ControlMode", en(hb.mode), 0.0},
+            {"CycleCount", 7.0, 0.0},
+            {"E2eErrorCount", 0.0, 0.0},
+            {"SafeStateReason", en(reason), 0.0, en(own.safe_state_reason), name}}};
+    add_tail(c, hb.counter);
+    cases.push_back(c);
+  }
   return cases;
 }
 
@@ -268,6 +293,11 @@ TEST(DbcCrossCheck, CanmatrixDecodesEverySignalAsEncoded) {
       EXPECT_NEAR(dbc, e.value, e.tolerance + 1e-12 * std::abs(e.value)) << e.signal;
       if (!std::isnan(e.own)) {
         EXPECT_NEAR(dbc, e.own, 1e-9 * std::max(1.0, std::abs(e.own))) << e.signal << " (ours)";
+      }
+      if (!e.named.empty()) {
+        const auto& named = d.at("signals").at(e.signal).at("named");
+        ASSERT_TRUE(named.is_string()) << e.signal << " " << e.value << " has no name in the DBC";
+        EXPECT_EQ(named.get<std::string>(), e.named) << e.signal;
       }
       compared.insert(e.signal);
     }

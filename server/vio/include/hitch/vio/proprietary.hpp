@@ -25,7 +25,8 @@
 ///   byte 3-5 reserved.
 /// ControllerHeartbeat, 0xFF53, controller -> all, every control period:
 ///   byte 0 controller state; byte 1 control mode; byte 2-3 cycle count (uint16 LE, wraps);
-///   byte 4 E2E error count (saturates at 255); byte 5 safe-state reason (0 = none).
+///   byte 4 E2E error count (saturates at 255); byte 5 reason guidance last stopped steering
+///   (0 = none; kReasonPathComplete, or 1 + the lowest fault bit of a safe state).
 
 #include <cstdint>
 
@@ -91,12 +92,20 @@ enum class ControlMode : std::uint8_t {
   kDistributed = 3,
 };
 
+/// ControllerHeartbeat::safe_state_reason when guidance handed the steering back at the end of an
+/// open path (state standby). The other values: 0 none, and in the safe state 1 + the index of
+/// the lowest fault bit that tripped it (1..32, hitch::runtime::fault; deploy/hitch.dbc names
+/// them). 128 keeps it clear of every fault code.
+inline constexpr std::uint8_t kReasonPathComplete = 128;
+
 struct ControllerHeartbeat {
   ControllerState state = ControllerState::kInitialising;
   ControlMode mode = ControlMode::kOff;
-  std::uint16_t cycle_count = 0;       ///< Control cycles, wraps at 65536.
-  std::uint8_t e2e_error_count = 0;    ///< Counter/checksum errors seen, saturating.
-  std::uint8_t safe_state_reason = 0;  ///< Application-defined, 0 = none.
+  std::uint16_t cycle_count = 0;     ///< Control cycles, wraps at 65536.
+  std::uint8_t e2e_error_count = 0;  ///< Counter/checksum errors seen, saturating.
+  /// Why guidance last stopped steering: 0 none, 1 + the lowest trip fault bit in the safe
+  /// state, kReasonPathComplete in standby after the end of the path.
+  std::uint8_t safe_state_reason = 0;
   std::uint8_t counter = 0;
 };
 
