@@ -6,6 +6,7 @@ find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # SHA-256 of trajectory cont
 # The migrations, in order; the i-th is named NNNN_*.sql with NNNN = i. Never edit a released one.
 set(HITCH_DB_MIGRATIONS
   ${CMAKE_CURRENT_SOURCE_DIR}/schema/0001_initial.sql
+  ${CMAKE_CURRENT_SOURCE_DIR}/schema/0002_path_progress.sql
 )
 set(HITCH_DB_MIGRATIONS_CPP ${CMAKE_CURRENT_BINARY_DIR}/migrations_generated.cpp)
 add_custom_command(

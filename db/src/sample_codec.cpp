@@ -31,8 +31,8 @@ void visit_payload(Row& r, D&& real, B&& byte) {
 
 constexpr const char* kColumns =
     "run_id, sample_index, t_s, wall_unix_ns, mode, state, faults, steering, tractor_error_m, "
-    "trailer_error_m, lateness_s, payload";
-constexpr int kColumnCount = 12;
+    "trailer_error_m, lateness_s, payload, path_done_m, path_remaining_m, time_to_go_s";
+constexpr int kColumnCount = 15;
 
 void encode(const SampleRow& row, Payload& p) {
   std::size_t at = 0;
@@ -87,6 +87,9 @@ void bind_sample(Statement& s, const SampleRow& row, Payload& payload) {
   s.bind(11, row.lateness_s);
   encode(row, payload);
   s.bind_static_blob(12, payload.data(), payload.size());
+  s.bind(13, row.path_done_m);  // schema version 2
+  s.bind(14, row.path_remaining_m);
+  s.bind(15, row.time_to_go_s);
 }
 
 SampleRow read_sample(const Statement& s) {
@@ -111,6 +114,9 @@ SampleRow read_sample(const Statement& s) {
                          " (expected " + std::to_string(kPayloadBytes) + " bytes, layout 1)");
   }
   decode(data, row);
+  row.path_done_m = s.real(12);
+  row.path_remaining_m = s.real(13);
+  row.time_to_go_s = s.real(14);
   return row;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // SampleRow <-> a row of the samples table: eleven columns (what queries filter and aggregate
-// on) and `payload`, a fixed little-endian layout of the other fields (docs/store.md):
+// on), `payload`, a fixed little-endian layout of most other fields (docs/store.md), and the
+// three progress columns of schema version 2 (path_done_m, path_remaining_m, time_to_go_s):
 //
 //   byte 0      layout (1)
 //   bytes 1-232 29 IEEE 754 doubles, little-endian, in the order of kPayloadDoubles

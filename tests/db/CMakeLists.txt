@@ -8,6 +8,10 @@ endforeach()
 target_include_directories(test_store_schema PRIVATE ${PROJECT_SOURCE_DIR}/db/src)
 target_link_libraries(test_store_schema PRIVATE SQLite::SQLite3)
 target_compile_definitions(test_store_schema PRIVATE HITCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hitch_add_test(test_store_migration test_store_migration.cpp)
+target_link_libraries(test_store_migration PRIVATE hitch::db SQLite::SQLite3)
+target_include_directories(test_store_migration PRIVATE ${PROJECT_SOURCE_DIR}/db/src)
+target_compile_definitions(test_store_migration PRIVATE HITCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(test_store_durability PRIVATE SQLite::SQLite3)
 
 # kill -9 of a process writing through a StoreWriter.

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <thread>
 
@@ -78,6 +79,9 @@ inline SampleRow make_sample(std::int64_t run_id, std::int64_t i) {
   r.true_y_t_m = -5.0 - d / 7.0 + 0.02;
   r.true_x_i_m = 8.5 + d / 11.0 - 0.01;
   r.true_y_i_m = -6.25 - d / 13.0 - 0.02;
+  r.path_done_m = 5.0 + 0.1 * d;
+  r.path_remaining_m = i % 7 == 3 ? std::numeric_limits<double>::quiet_NaN() : 230.0 - 0.1 * d;
+  r.time_to_go_s = i % 7 == 3 ? std::numeric_limits<double>::quiet_NaN() : 250.0 - 0.11 * d;
   return r;
 }
 
@@ -138,6 +142,9 @@ inline void expect_same_sample(const SampleRow& a, const SampleRow& b) {
   HITCH_EXPECT_REAL(true_y_t_m);
   HITCH_EXPECT_REAL(true_x_i_m);
   HITCH_EXPECT_REAL(true_y_i_m);
+  HITCH_EXPECT_REAL(path_done_m);
+  HITCH_EXPECT_REAL(path_remaining_m);
+  HITCH_EXPECT_REAL(time_to_go_s);
 }
 
 #undef HITCH_EXPECT_FIELD

@@ -73,7 +73,7 @@ TEST(StoreSchema, OpenCreatesFoldersAndMigratesAnEmptyFile) {
   {
     Store store = Store::open(file);
     EXPECT_EQ(store.schema_version(), code_schema_version());
-    EXPECT_EQ(code_schema_version(), 1);
+    EXPECT_EQ(code_schema_version(), 2);
     EXPECT_TRUE(store.runs_aborted_at_open().empty());
     EXPECT_EQ(store.integrity_check(), "ok");
     EXPECT_GT(store.file_size_bytes(), 0u);
@@ -84,7 +84,7 @@ TEST(StoreSchema, OpenCreatesFoldersAndMigratesAnEmptyFile) {
     EXPECT_EQ(p.busy_timeout_ms, 5000);
   }
   Raw raw(file);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), 1);
+  EXPECT_EQ(raw.value("PRAGMA user_version"), 2);
   EXPECT_EQ(raw.value("PRAGMA application_id"), detail::kApplicationId);
   for (const char* index :
        {"runs_started", "runs_controller_started", "runs_trajectory_started", "samples_run_index",
@@ -106,7 +106,7 @@ TEST(StoreSchema, ReopeningIsIdempotentAndKeepsTheData) {
     store.end_run(id, RunEnd{1, RunOutcome::kCompleted, "", "{}"});
   }
   Store store = Store::open(dir / "s.sqlite");
-  EXPECT_EQ(store.schema_version(), 1);
+  EXPECT_EQ(store.schema_version(), 2);
   ASSERT_TRUE(store.get_run(id));
   EXPECT_EQ(store.get_run(id)->state, RunState::kEnded);
 }
@@ -148,7 +148,7 @@ TEST(StoreSchema, ANewerDatabaseIsRefusedWithAClearErrorAndLeftUnchanged) {
     FAIL() << "opened a newer database";
   } catch (const StoreError& e) {
     EXPECT_EQ(e.kind(), StoreErrorKind::kSchema);
-    EXPECT_NE(std::string(e.what()).find("schema version 99, newer than this program's (1)"),
+    EXPECT_NE(std::string(e.what()).find("schema version 99, newer than this program's (2)"),
               std::string::npos)
         << e.what();
   }

@@ -5,6 +5,7 @@
 /// Times: `*_unix_ms` / `*_unix_ns` are wall-clock (UTC) epoch times; `t_s` is since run start.
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -94,10 +95,17 @@ struct SampleRow {
   /// Simulated runs: the plant's true poses (meaningless unless has_truth).
   bool has_truth = false;
   double true_x_t_m = 0.0, true_y_t_m = 0.0, true_x_i_m = 0.0, true_y_i_m = 0.0;
+  /// Progress along the path (schema version 2): the tractor's arc length from the path's
+  /// start, what is left to its end, and the time that takes at the estimated speed. NaN: not
+  /// known (a closed path has no end; samples stored before version 2 have none of them).
+  double path_done_m = std::numeric_limits<double>::quiet_NaN();
+  double path_remaining_m = std::numeric_limits<double>::quiet_NaN();
+  double time_to_go_s = std::numeric_limits<double>::quiet_NaN();
 };
 // Every field round-trips exactly, NaN and infinities included, with two exceptions from
-// SQLite's REAL columns (t_s, tractor_error_m, trailer_error_m, lateness_s): -0.0 reads back as
-// +0.0, and t_s must not be NaN (the row is refused: StoreError kConstraint).
+// SQLite's REAL columns (t_s, tractor_error_m, trailer_error_m, lateness_s, path_done_m,
+// path_remaining_m, time_to_go_s): -0.0 reads back as +0.0, and t_s must not be NaN (the row is
+// refused: StoreError kConstraint).
 
 /// A runtime event (mode switch, fault raised/cleared, supervisor action, ...).
 struct EventRow {
