@@ -43,9 +43,12 @@ class FakeController {
     return r.frame;
   }
 
-  vio::CanFrame heartbeat() {
+  /// Controller Heartbeat with the next counter; engaged unless told otherwise.
+  vio::CanFrame heartbeat(vio::ControllerState state = vio::ControllerState::kEngaged,
+                          std::uint8_t reason = 0) {
     vio::ControllerHeartbeat hb;
-    hb.state = vio::ControllerState::kEngaged;
+    hb.state = state;
+    hb.safe_state_reason = reason;
     hb.mode = vio::ControlMode::kCentralized;
     hb.cycle_count = cycles_++;
     hb.counter = heartbeat_counter_.next();

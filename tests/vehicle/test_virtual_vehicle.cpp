@@ -401,6 +401,53 @@ TEST(VirtualVehicle, SilenceBeyondTheTimeoutStopsTheVehicleAndCommandsResume) {
   EXPECT_NEAR(0.02, h.vehicle.plant_state().steer_rad(kDeltaI), 1e-12);
 }
 
+TEST(VirtualVehicle, GuidanceHandingBackAtThePathEndStopsTheVehicleUntilItEngagesAgain) {
+  Harness h(options_for("ideal"));
+  FakeController c;
+  const auto guide = [&](double) {
+    return std::vector<CanFrame>{c.steer(0.05), c.trailer(0.02, TrailerSteerMode::kSteer),
+                                 c.heartbeat()};
+  };
+  // What the controller sends in standby after the end of the path: not intended to steer,
+  // trailer disengaged, heartbeat "standby, path complete".
+  const auto handed_back = [&](double) {
+    return std::vector<CanFrame>{
+        c.guidance(0.05, vio::CurvatureCommandStatus::kNotIntendedToSteer),
+        c.trailer(0.02, TrailerSteerMode::kDisengaged),
+        c.heartbeat(vio::ControllerState::kStandby, vio::kReasonPathComplete)};
+  };
+  const double cruise_mps = h.vehicle.options().scenario.speed_mps;
+  h.run_until(1.0, guide);
+  EXPECT_FALSE(h.vehicle.stopped_at_path_end());
+  h.run_until(1.5, handed_back);
+  EXPECT_TRUE(h.vehicle.stopped_at_path_end());
+  EXPECT_TRUE(h.vehicle.controller_alive())
+      << "the controller is alive: it is the driver who stops";
+  EXPECT_LT(h.vehicle.speed_mps(), cruise_mps);
+  EXPECT_GT(h.vehicle.speed_mps(), 0.0);
+  EXPECT_EQ(TractorSteerMode::kHold, h.vehicle.steering().tractor_mode);
+  EXPECT_EQ(TrailerSteerMode::kDisengaged, h.vehicle.steering().trailer_mode);
+  const control::Input steer_held = h.vehicle.plant_state().steer_rad;
+  h.run_until(2.5, handed_back);  // 1 m/s at 1 m/s^2: standstill after 1 s
+  EXPECT_EQ(0.0, h.vehicle.speed_mps());
+  const control::State parked = h.vehicle.plant_state().x;
+  h.run_until(4.0, handed_back);
+  EXPECT_EQ(parked, h.vehicle.plant_state().x);
+  EXPECT_EQ(steer_held, h.vehicle.plant_state().steer_rad);
+  EXPECT_EQ(0u, h.vehicle.counters().command_timeouts);
+  // A heartbeat in standby without the reason (e.g. after a path switch) does not start it.
+  h.run_until(4.5, [&](double) {
+    return std::vector<CanFrame>{c.heartbeat(vio::ControllerState::kStandby, 0)};
+  });
+  EXPECT_TRUE(h.vehicle.stopped_at_path_end());
+  EXPECT_EQ(parked, h.vehicle.plant_state().x);
+  h.run_until(6.0, guide);  // engaged again: the driver drives on
+  EXPECT_FALSE(h.vehicle.stopped_at_path_end());
+  EXPECT_EQ(cruise_mps, h.vehicle.speed_mps());
+  EXPECT_NE(parked, h.vehicle.plant_state().x);
+  EXPECT_EQ(TractorSteerMode::kGuided, h.vehicle.steering().tractor_mode);
+}
+
 TEST(VirtualVehicle, HeartbeatsAloneKeepTheControllerAlive) {
   Harness h(options_for("ideal"));
   FakeController c;

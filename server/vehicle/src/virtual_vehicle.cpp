@@ -159,13 +159,23 @@ void VirtualVehicle::handle_trailer(const vio::CanFrame& frame, double now_s) no
 
 void VirtualVehicle::handle_heartbeat(const vio::CanFrame& frame, double now_s) noexcept {
   if (!e2e_accept(frame)) return;
-  if (!vio::decode_controller_heartbeat(frame).ok()) {
+  const auto decoded = vio::decode_controller_heartbeat(frame);
+  if (!decoded.ok()) {
     ++counters_.rejected_malformed;
     return;
   }
   ++counters_.frames_accepted;
   ++counters_.heartbeats;
   mark_alive(now_s);
+  // The end of the path: the driver stops where guidance handed back, and drives on when it
+  // engages again.
+  const vio::ControllerHeartbeat& hb = decoded.message;
+  if (hb.state == vio::ControllerState::kStandby &&
+      hb.safe_state_reason == vio::kReasonPathComplete) {
+    stopped_at_end_ = true;
+  } else if (hb.state == vio::ControllerState::kEngaged) {
+    stopped_at_end_ = false;
+  }
 }
 
 void VirtualVehicle::mark_alive(double now_s) noexcept {
@@ -215,7 +225,7 @@ void VirtualVehicle::advance(double now_s) noexcept {
   while (ticks_ < target_ticks) {
     const double tick_end_s = static_cast<double>(ticks_ + 1) * tick_s;
     apply_safety(tick_end_s);
-    const double wanted_mps = silent_ ? 0.0 : cruise_mps;
+    const double wanted_mps = silent_ || stopped_at_end_ ? 0.0 : cruise_mps;
     speed_mps_ = speed_mps_ < wanted_mps ? std::min(wanted_mps, speed_mps_ + dv_mps)
                                          : std::max(wanted_mps, speed_mps_ - dv_mps);
     plant_.set_speed_mps(speed_mps_);

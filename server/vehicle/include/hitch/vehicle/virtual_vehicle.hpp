@@ -15,7 +15,9 @@
 ///   holds the present actual angle.
 /// - Trailer Steering Command (0xFF50, rolling counter + CRC through a vio::E2eChecker): kSteer
 ///   follows the angle; kHold, kDisengaged (and kNotAvailable) hold the present actual angle.
-/// - Controller Heartbeat (0xFF53, E2E-checked): only refreshes "controller alive".
+/// - Controller Heartbeat (0xFF53, E2E-checked): refreshes "controller alive"; standby with the
+///   reason vio::kReasonPathComplete (guidance handed the steering back at the end of the path)
+///   makes the driver stop, as below, until a heartbeat says engaged again.
 /// The actuators move to their targets through the scenario's saturation, lag and rate limit.
 ///
 /// Sent (see poll_frames()): both GNSS positions, Guidance Machine Info, Trailer Steering
@@ -25,8 +27,11 @@
 /// both steering axes hold and ignore commands; machine info reports the lockout. Once the
 /// controller has been silent for command_timeout_s both axes hold and the vehicle decelerates
 /// at stop_deceleration_mps2 to standstill; when valid frames return it accelerates back to the
-/// scenario speed and applies the new commands. Before the controller's first frame the operator
-/// drives straight on at the scenario speed.
+/// scenario speed and applies the new commands. When guidance hands the steering back at the end
+/// of the path, the driver stops the same way (steering held by the standby commands,
+/// decelerating at stop_deceleration_mps2 to standstill) and drives on once guidance engages
+/// again. Before the controller's first frame the operator drives straight on at the scenario
+/// speed.
 
 #include <array>
 #include <atomic>
@@ -88,8 +93,8 @@ class VirtualVehicle {
   /// Integrates the plant in whole tick_s steps up to now_s (the plant time then is the last
   /// tick at or before now_s; a now_s in the past or not finite does nothing). Per tick: the
   /// speed moves by at most stop_deceleration_mps2 * tick_s towards the scenario speed (the
-  /// controller alive, or not heard yet) or 0 (silent), then PlantSimulator::step with the
-  /// targets in effect.
+  /// controller alive, or not heard yet) or 0 (silent, or stopped at the end of the path), then
+  /// PlantSimulator::step with the targets in effect.
   void advance(double now_s) noexcept;
 
   /// Advances to now_s, then writes the frames due at now_s into `out` and returns how many:
@@ -129,6 +134,9 @@ class VirtualVehicle {
   [[nodiscard]] bool controller_alive() const noexcept;
   /// True while the tractor follows kIntendedToSteer commands (tracking samples are taken).
   [[nodiscard]] bool guided() const noexcept;
+  /// True from a heartbeat "standby, path complete" until one that says engaged: the driver
+  /// stops at the end of the path (the speed goes to 0).
+  [[nodiscard]] bool stopped_at_path_end() const noexcept { return stopped_at_end_; }
   [[nodiscard]] const VehicleCounters& counters() const noexcept { return counters_; }
   /// The E2E checker's own totals (per status) for the trailer command and heartbeat.
   [[nodiscard]] const vio::E2eCounts& e2e_counts() const noexcept { return e2e_.counts(); }
@@ -188,7 +196,8 @@ class VirtualVehicle {
   VehicleSteering steering_;
   VehicleCounters counters_;
   bool heard_controller_ = false;
-  bool silent_ = false;  ///< Timed out (holding, stopping) since the last valid frame.
+  bool silent_ = false;          ///< Timed out (holding, stopping) since the last valid frame.
+  bool stopped_at_end_ = false;  ///< Guidance handed back at the end of the path: stopping.
   double last_valid_s_ = 0.0;
   std::int64_t ticks_ = 0;
   double speed_mps_ = 0.0;
