@@ -4,6 +4,7 @@
 add_library(hitch_runtime STATIC
   src/control_loop.cpp
   src/options.cpp
+  src/path_monitor.cpp
   src/runtime.cpp
   src/supervisor.cpp
   src/vehicle_link.cpp

@@ -4,6 +4,9 @@ target_link_libraries(test_supervisor PRIVATE hitch::runtime)
 hitch_add_test(test_control_loop test_control_loop.cpp)
 target_link_libraries(test_control_loop PRIVATE hitch::runtime hitch::vehicle)
 
+hitch_add_test(test_open_path test_open_path.cpp)
+target_link_libraries(test_open_path PRIVATE hitch::runtime hitch::vehicle)
+
 # Real time between two processes for ~3 minutes: alone (RUN_SERIAL), see the file comment.
 add_executable(test_udp_lap test_udp_lap.cpp)
 target_link_libraries(test_udp_lap PRIVATE hitch::control nlohmann_json::nlohmann_json GTest::gtest

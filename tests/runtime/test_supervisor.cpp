@@ -78,6 +78,7 @@ TEST(Supervisor, EveryFaultTripsTheSafeStateWhileEngaged) {
       {"estimator", [](SupervisorInput& i) { i.estimator_ok = false; }, fault::kEstimatorFailure},
       {"watchdog", [](SupervisorInput& i) { i.watchdog_tripped = true; }, fault::kWatchdog},
       {"send", [](SupervisorInput& i) { i.send_failed = true; }, fault::kSendFailure},
+      {"off path", [](SupervisorInput& i) { i.off_path = true; }, fault::kOffPath},
       {"nan age", [](SupervisorInput& i) { i.tractor_gnss_age_s = 0.0 / 0.0; },
        fault::kTractorGnssStale},
   };
@@ -149,10 +150,63 @@ TEST(Supervisor, ModeOffWhileEngagedDisengagesWithoutAFault) {
   EXPECT_EQ(d.trip_faults, 0u);
 }
 
+TEST(Supervisor, EngagingNeedsTheVehicleOnThePathAndNotAtItsEnd) {
+  Supervisor s(SupervisorOptions{});
+  s.update(healthy(), Request::kNone);
+  SupervisorInput away = healthy();
+  away.on_path = false;
+  EXPECT_EQ(s.update(away, Request::kEngage).refusal, Refusal::kNotOnPath);
+  EXPECT_EQ(s.state(), SupervisorState::kStandby);
+  SupervisorInput end = healthy();
+  end.at_path_end = true;
+  EXPECT_EQ(s.update(end, Request::kEngage).refusal, Refusal::kPathComplete);
+  end.on_path = false;  // at the end and off it: the end is the first thing to say
+  EXPECT_EQ(s.update(end, Request::kEngage).refusal, Refusal::kPathComplete);
+  SupervisorInput faulty = away;
+  faulty.operator_lockout = true;  // a fault comes first
+  EXPECT_EQ(s.update(faulty, Request::kEngage).refusal, Refusal::kFaultActive);
+  EXPECT_EQ(s.update(healthy(), Request::kEngage).refusal, Refusal::kNone);
+  // Once engaged, the acquisition window no longer matters (the off-path limits do).
+  EXPECT_EQ(s.update(away, Request::kNone).state, SupervisorState::kEngaged);
+  // Re-engaging from the safe state needs the window too.
+  SupervisorInput off = healthy();
+  off.off_path = true;
+  EXPECT_EQ(s.update(off, Request::kNone).state, SupervisorState::kSafeState);
+  EXPECT_EQ(s.update(away, Request::kEngage).refusal, Refusal::kNotOnPath);
+  EXPECT_EQ(s.update(healthy(), Request::kEngage).refusal, Refusal::kNone);
+}
+
+TEST(Supervisor, TheEndOfThePathHandsBackToStandbyNotTheSafeState) {
+  Supervisor s = engaged_supervisor();
+  SupervisorInput end = healthy();
+  end.at_path_end = true;
+  const SupervisorDecision d = s.update(end, Request::kNone);
+  EXPECT_TRUE(d.completed);
+  EXPECT_TRUE(d.changed());
+  EXPECT_EQ(d.state, SupervisorState::kStandby);
+  EXPECT_FALSE(d.steer);
+  EXPECT_EQ(d.trip_faults, 0u);
+  EXPECT_FALSE(s.update(end, Request::kNone).completed) << "once";
+  // A fault at the same sample wins: the safe state.
+  Supervisor t = engaged_supervisor();
+  SupervisorInput both = end;
+  both.bus_state = vio::BusState::kBusOff;
+  const SupervisorDecision e = t.update(both, Request::kNone);
+  EXPECT_EQ(e.state, SupervisorState::kSafeState);
+  EXPECT_FALSE(e.completed);
+}
+
 TEST(Supervisor, RejectsInvalidOptions) {
   SupervisorOptions o;
   o.max_gnss_age_s = -1.0;
   EXPECT_THROW(Supervisor{o}, std::invalid_argument);
+  for (auto set : {+[](SupervisorOptions& x) { x.max_cross_track_m = 0.0; },
+                   +[](SupervisorOptions& x) { x.max_heading_error_rad = 4.0; },
+                   +[](SupervisorOptions& x) { x.off_path_confirm_s = -0.1; }}) {
+    SupervisorOptions bad;
+    set(bad);
+    EXPECT_THROW(Supervisor{bad}, std::invalid_argument);
+  }
 }
 
 }  // namespace

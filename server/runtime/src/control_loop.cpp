@@ -75,6 +75,7 @@ ControlLoop::ControlLoop(const RuntimeOptions& options, const control::Clock* cl
           std::make_unique<control::BodyReferenceTracker>(path_, reference_options(options_))),
       tractor_ref_(options_.controller.horizon.horizon_steps),
       trailer_ref_(options_.controller.horizon.horizon_steps),
+      monitor_(options_),
       mode_(options_.initial_mode),
       engage_pending_(options_.engage_at_start) {
   control::SolverFactory solvers = control::make_solver_factory(options_.controller);
@@ -148,6 +149,8 @@ void ControlLoop::switch_path(PathSwitch& s, SampleResult& r, const SampleContex
   tractor_tracker_->reset();  // the next update projects globally onto the new path
   trailer_tracker_->reset();
   for (auto& controller : controllers_) controller->reset();  // plans made for the old path
+  monitor_.reset();
+  path_completed_ = false;  // a path activated again may be driven again
   s.applied = true;
   add_event(r, c, EventKind::kPathChanged);
 }
@@ -201,6 +204,7 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   SampleResult& r = result_;
   r.frames = CommandFrames{};
   r.refusal = Refusal::kNone;
+  r.figures = PathFigures{};
   r.event_count = 0;
   t = SampleTelemetry{};
   t.index = index_;
@@ -227,10 +231,20 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   const control::MheEstimate& e = estimator_.estimate();
   control::Controller* controller = active();
   bool solved = false;
+  const bool was_engaged = supervisor_.state() == SupervisorState::kEngaged;
   if (estimator_started_ && estimator_ok_) {
     const control::State& x = e.state;
+    // Not steering: re-acquire the path every sample (global, heading-aware), so that a vehicle
+    // moved between runs is found where it is. Engaged: the windowed search around the last
+    // projection keeps each body on its own branch.
+    if (!was_engaged) {
+      tractor_tracker_->reset();
+      trailer_tracker_->reset();
+    }
     tractor_tracker_->update(x(control::kXt), x(control::kYt), x(control::kPsiT), tractor_ref_);
     trailer_tracker_->update(x(control::kXi), x(control::kYi), x(control::kPsiI), trailer_ref_);
+    monitor_.update(*path_, x, tractor_ref_.projection, trailer_ref_.projection, e.slip.mu,
+                    was_engaged, c.started_ns);
     if (controller != nullptr) {
       control::ControllerInput in;
       in.estimate = x;
@@ -244,6 +258,8 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
     }
   }
   if (!solved) consecutive_fallbacks_ = 0;
+  if (!estimator_started_ || !estimator_ok_) monitor_.invalidate();
+  const PathVerdict& pv = monitor_.verdict();
 
   SupervisorInput s;
   s.tractor_gnss_age_s = t.tractor_gnss_age_s;
@@ -265,6 +281,9 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   s.watchdog_tripped = c.watchdog_tripped;
   s.send_failed = c.send_failed;
   s.mode = mode_;
+  s.on_path = pv.valid && pv.acquired;
+  s.at_path_end = pv.valid && pv.at_end;
+  s.off_path = pv.off_path;
   Request request = c.request;
   if (request == Request::kNone && engage_pending_ && mode_ != Mode::kOff &&
       supervisor_.state() == SupervisorState::kStandby) {
@@ -272,20 +291,39 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   }
   const SupervisorState before = supervisor_.state();
   const SupervisorDecision d = supervisor_.update(s, request);
-  if (d.state == SupervisorState::kEngaged) engage_pending_ = false;
+  if (d.state == SupervisorState::kEngaged) {
+    engage_pending_ = false;
+    path_completed_ = false;
+  }
   if (c.request != Request::kNone) r.refusal = d.refusal;  // (a path refusal is set above)
+  if (r.refusal == Refusal::kNotOnPath) r.figures = pv.acquisition;
+  if (r.refusal == Refusal::kPathComplete) r.figures = pv.end_figures;
+  if (d.state != SupervisorState::kSafeState) trip_figures_ = PathFigures{};
+  if (d.changed() && d.state == SupervisorState::kSafeState &&
+      (d.trip_faults & fault::kOffPath) != 0) {
+    trip_figures_ = pv.off_path_figures;
+  }
 
-  // Events: state changes, faults raised and cleared, refused requests.
+  // Events: the end of the path, state changes, faults raised and cleared, refused requests.
+  if (d.completed) {
+    path_completed_ = true;
+    add_event(r, c, EventKind::kPathComplete);
+    r.events[static_cast<std::size_t>(r.event_count - 1)].figures = pv.end_figures;
+  }
   if (d.changed()) {
     add_event(r, c, EventKind::kStateChanged);
     RuntimeEvent& ev = r.events[static_cast<std::size_t>(r.event_count - 1)];
     ev.from_state = before;
     ev.to_state = d.state;
     ev.faults = d.trip_faults;
+    ev.figures = d.completed ? pv.end_figures : trip_figures_;
+    ev.path_complete = d.completed;
   }
   if (const std::uint32_t raised = d.faults & ~previous_faults_; raised != 0) {
     add_event(r, c, EventKind::kFaultRaised);
-    r.events[static_cast<std::size_t>(r.event_count - 1)].faults = raised;
+    RuntimeEvent& ev = r.events[static_cast<std::size_t>(r.event_count - 1)];
+    ev.faults = raised;
+    if ((raised & fault::kOffPath) != 0) ev.figures = pv.off_path_figures;
   }
   if (const std::uint32_t cleared = previous_faults_ & ~d.faults; cleared != 0) {
     add_event(r, c, EventKind::kFaultCleared);
@@ -297,6 +335,7 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
     RuntimeEvent& ev = r.events[static_cast<std::size_t>(r.event_count - 1)];
     ev.refusal = r.refusal;
     ev.faults = d.faults;
+    ev.figures = r.figures;
   }
 
   // Commands: the controller's when engaged, else the measured angles held.
@@ -315,7 +354,11 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   cmd.cycle = static_cast<std::uint16_t>(index_ & 0xFFFFu);
   const std::uint64_t e2e_total = link_.counters().e2e_rejected();
   cmd.e2e_errors = static_cast<std::uint8_t>(e2e_total > 255 ? 255 : e2e_total);
-  cmd.safe_state_reason = safe_state_reason(d.trip_faults);
+  // The reason guidance last stopped steering: the faults of a safe state, or the end of the path.
+  cmd.safe_state_reason = d.state == SupervisorState::kSafeState ? safe_state_reason(d.trip_faults)
+                          : d.state == SupervisorState::kStandby && path_completed_
+                              ? vio::kReasonPathComplete
+                              : std::uint8_t{0};
   r.frames = link_.encode(cmd);
 
   // Telemetry.
@@ -333,16 +376,19 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   t.link = link_.counters();
   t.command.tractor_rad = cmd.tractor_steer_rad;
   t.command.trailer_rad = cmd.trailer_steer_rad;
+  t.path_complete = path_completed_;
+  t.off_path = trip_figures_;
   if (estimator_started_ && estimator_ok_) {
     t.tractor_reference = {tractor_ref_.pose(0, 0), tractor_ref_.pose(1, 0),
                            tractor_ref_.pose(2, 0)};
     t.trailer_reference = {trailer_ref_.pose(0, 0), trailer_ref_.pose(1, 0),
                            trailer_ref_.pose(2, 0)};
     t.progress_m = tractor_ref_.progress_m;
-    const control::PathProjection pt = path_->project_near(
-        e.state(control::kXt), e.state(control::kYt), tractor_tracker_->last_s_m(), 2.0, 6.0);
-    const control::PathProjection pi = path_->project_near(
-        e.state(control::kXi), e.state(control::kYi), trailer_tracker_->last_s_m(), 2.0, 6.0);
+    t.path_progress = pv.progress;
+    t.tractor_heading_error_rad = pv.tractor.heading_error_rad;
+    t.trailer_heading_error_rad = pv.trailer.heading_error_rad;
+    const control::PathProjection& pt = tractor_ref_.projection;
+    const control::PathProjection& pi = trailer_ref_.projection;
     t.tractor_error_m = pt.distance_m;
     t.trailer_error_m = pi.distance_m;
     t.tractor_on_curve = std::abs(pt.point.curvature_per_m) > control::kCurvedThresholdPerM;
@@ -388,6 +434,7 @@ std::string_view to_string(EventKind kind) noexcept {
     case EventKind::kPathChanged: return "path_changed";
     case EventKind::kWatchdogTripped: return "watchdog_tripped";
     case EventKind::kStopped: return "stopped";
+    case EventKind::kPathComplete: return "path_complete";
   }
   return "unknown";
 }

@@ -90,6 +90,13 @@ void SupervisorOptions::validate() const {
   require(max_e2e_errors >= 0 && max_e2e_errors <= 10000,
           "supervisor.max_e2e_errors must be in [0, 10000]");
   require(finite_in(e2e_window_s, 0.0, 60.0), "supervisor.e2e_window_s must be in (0, 60] s");
+  require(finite_in(max_cross_track_m, 0.0, 100.0),
+          "supervisor.max_cross_track_m must be in (0, 100] m");
+  require(finite_in(max_heading_error_rad, 0.0, control::kPi),
+          "supervisor.max_heading_error_deg must be in (0, 180] deg");
+  require(
+      std::isfinite(off_path_confirm_s) && off_path_confirm_s >= 0.0 && off_path_confirm_s <= 10.0,
+      "supervisor.off_path_confirm_s must be in [0, 10] s");
 }
 
 void RuntimeOptions::validate() const {
@@ -103,6 +110,17 @@ void RuntimeOptions::validate() const {
   e.validate();
   require(parse_mode(to_string(initial_mode)).has_value(), "guidance.initial_mode is unknown");
   require(finite_in(speed_mps, 0.0, 10.0), "guidance.speed_mps must be in (0, 10] m/s");
+  require(std::isfinite(acquisition_max_cross_track_m) && acquisition_max_cross_track_m > 0.0 &&
+              acquisition_max_cross_track_m < supervisor.max_cross_track_m,
+          "guidance.acquisition_max_cross_track_m must be in (0, supervisor.max_cross_track_m) m "
+          "(an engagement at the window's edge must not be off the path already)");
+  require(std::isfinite(acquisition_max_heading_rad) && acquisition_max_heading_rad > 0.0 &&
+              acquisition_max_heading_rad < supervisor.max_heading_error_rad,
+          "guidance.acquisition_max_heading_deg must be in (0, supervisor.max_heading_error_deg) "
+          "deg (an engagement at the window's edge must not be off the path already)");
+  require(std::isfinite(path_end_tolerance_m) && path_end_tolerance_m >= 0.0 &&
+              path_end_tolerance_m <= 10.0,
+          "guidance.path_end_tolerance_m must be in [0, 10] m");
   require(supervisor.watchdog_timeout_s > loop.period_s,
           "supervisor.watchdog_timeout_s must exceed loop.period_s");
   require(std::isfinite(field_origin.latitude_deg) && std::abs(field_origin.latitude_deg) < 89.9 &&

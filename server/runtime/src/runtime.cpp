@@ -175,6 +175,7 @@ void Runtime::loop_thread() {
       answer_.refusal = result.refusal;
       answer_.accepted = result.refusal == Refusal::kNone;
       answer_.faults = telemetry.faults;
+      answer_.figures = result.figures;
       answer_.mode = loop_->mode();
       answer_.state = loop_->state();
       // Drop the loop's reference first: the waiting requester then holds the last one and

@@ -26,6 +26,8 @@ std::string_view to_string(Refusal refusal) noexcept {
     case Refusal::kTimeout: return "timeout";
     case Refusal::kStopped: return "stopped";
     case Refusal::kEngaged: return "engaged";
+    case Refusal::kNotOnPath: return "not_on_path";
+    case Refusal::kPathComplete: return "path_complete";
   }
   return "unknown";
 }
@@ -46,6 +48,7 @@ std::string_view name(std::uint32_t bit) noexcept {
     case kEstimatorFailure: return "estimator_failure";
     case kWatchdog: return "watchdog";
     case kSendFailure: return "send_failure";
+    case kOffPath: return "off_path";
     default: return "";
   }
 }
@@ -62,7 +65,9 @@ bool stale(double age_s, double limit_s) noexcept { return !(age_s <= limit_s); 
 /// Why an engage request cannot be granted now (kNone: it can).
 Refusal engage_refusal(const SupervisorInput& in, std::uint32_t blocking_faults) noexcept {
   if (in.mode == Mode::kOff) return Refusal::kModeOff;
-  return blocking_faults != 0 ? Refusal::kFaultActive : Refusal::kNone;
+  if (blocking_faults != 0) return Refusal::kFaultActive;
+  if (in.at_path_end) return Refusal::kPathComplete;
+  return in.on_path ? Refusal::kNone : Refusal::kNotOnPath;
 }
 }  // namespace
 
@@ -85,6 +90,7 @@ std::uint32_t Supervisor::evaluate(const SupervisorInput& in) const noexcept {
   if (!in.estimator_ok) f |= fault::kEstimatorFailure;
   if (in.watchdog_tripped) f |= fault::kWatchdog;
   if (in.send_failed) f |= fault::kSendFailure;
+  if (in.off_path) f |= fault::kOffPath;
   return f;
 }
 
@@ -118,6 +124,10 @@ SupervisorDecision Supervisor::update(const SupervisorInput& in, Request request
         state_ = SupervisorState::kSafeState;
         trip_faults_ = blocking;
         if (request == Request::kEngage) d.refusal = Refusal::kFaultActive;
+      } else if (in.at_path_end) {
+        state_ = SupervisorState::kStandby;  // guidance hands the steering back: not a fault
+        d.completed = true;
+        if (request == Request::kEngage) d.refusal = Refusal::kPathComplete;
       } else if (request == Request::kDisengage || in.mode == Mode::kOff) {
         state_ = SupervisorState::kStandby;
       } else if (request == Request::kEngage) {

@@ -4,7 +4,8 @@
 /// clock and transport live in runtime.hpp; everything here runs on given times and frames):
 ///
 ///   frames in (on_frame) -> latest measurements -> moving horizon estimate -> references ->
-///   active NMPC structure -> safety supervisor -> command frames out, telemetry, events.
+///   path monitor (acquisition, off path, end of path) -> active NMPC structure -> safety
+///   supervisor -> command frames out, telemetry, events.
 ///
 /// All three structures are built at construction, so a mode switch allocates nothing; the new
 /// structure is warm-started from the old one's plan (Controller::warm_start). run_sample() does
@@ -21,6 +22,7 @@
 #include "hitch/control/estimator/moving_horizon_estimator.hpp"
 #include "hitch/control/path/horizon_reference.hpp"
 #include "hitch/runtime/options.hpp"
+#include "hitch/runtime/path_monitor.hpp"
 #include "hitch/runtime/supervisor.hpp"
 #include "hitch/runtime/telemetry.hpp"
 #include "hitch/runtime/vehicle_link.hpp"
@@ -63,6 +65,9 @@ inline constexpr int kMaxEventsPerSample = 8;
 struct SampleResult {
   CommandFrames frames;              ///< Send these now, in order.
   Refusal refusal = Refusal::kNone;  ///< For the request of this sample.
+  /// With refusal kNotOnPath: the body outside the acquisition window; kPathComplete: the
+  /// tractor at the end of the path.
+  PathFigures figures;
   std::array<RuntimeEvent, kMaxEventsPerSample> events{};
   int event_count = 0;
 };
@@ -122,8 +127,7 @@ class ControlLoop {
   std::unique_ptr<control::BodyReferenceTracker> trailer_tracker_;
   control::HorizonReference tractor_ref_;
   control::HorizonReference trailer_ref_;
-  double tractor_s_hint_m_ = 0.0;
-  double trailer_s_hint_m_ = 0.0;
+  PathMonitor monitor_;
 
   Mode mode_ = Mode::kOff;
   std::uint64_t index_ = 0;
@@ -135,6 +139,9 @@ class ControlLoop {
   int consecutive_fallbacks_ = 0;
   std::uint32_t previous_faults_ = 0;
   bool engage_pending_ = false;  ///< options.engage_at_start, until the first engagement.
+  /// The last engagement ended at the end of the path; until the next engagement or path switch.
+  bool path_completed_ = false;
+  PathFigures trip_figures_;  ///< The off-path figures of the current safe state.
   // The last measured angles, for the watchdog's safe frames.
   std::atomic<double> held_tractor_rad_{0.0};
   std::atomic<double> held_trailer_rad_{0.0};

@@ -83,6 +83,18 @@ struct SupervisorOptions {
   /// e2e_window_s; more is a fault. Lost frames (counter gaps) are not errors. >= 0.
   int max_e2e_errors = 5;
   double e2e_window_s = 1.0;  ///< > 0.
+  /// Off the path (fault::kOffPath): while engaged, either body's estimated distance from the
+  /// path beyond max_cross_track_m (m, in (0, 100]) or its heading error beyond
+  /// max_heading_error_rad (rad, in (0, pi]), for at least off_path_confirm_s (s, in [0, 10]).
+  /// 1 m: a third of a 3 m pass spacing, so that the implement never reaches the neighbouring
+  /// pass (at 1 m/s it moves at most 0.6 m more in the confirmation time and the last period),
+  /// and well above the wet-grass errors (a few cm, up to ~0.4 m on sharp turns). 45 deg:
+  /// above any heading error of wet-grass tracking on 4 m turns (docs/safety.md), below the
+  /// 90 deg of a body driving across the path. 0.5 s: a GNSS outlier moves the estimate for
+  /// a sample or two; five samples in a row are no outlier.
+  double max_cross_track_m = 1.0;
+  double max_heading_error_rad = control::deg_to_rad(45.0);
+  double off_path_confirm_s = 0.5;
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -107,6 +119,21 @@ struct RuntimeOptions {
   /// without an explicit request. The embedded simulation turns it on; on a vehicle an
   /// operator (or fleet tool) engages explicitly.
   bool engage_at_start = false;
+  /// The acquisition window (docs/safety.md, "The path"): an engagement is refused unless both
+  /// bodies' estimated distance from the path is at most acquisition_max_cross_track_m (m, in
+  /// (0, supervisor.max_cross_track_m)) and their heading error at most
+  /// acquisition_max_heading_rad (rad, in (0, supervisor.max_heading_error_rad)), at their
+  /// heading-aware projections. 0.5 m and 20 deg: the NMPC pulls in an offset of that size
+  /// within a few metres without saturating the steering, and an engagement inside the window
+  /// is clear of the off-path limits by half of them (a GNSS outlier at the engagement cannot
+  /// trip it).
+  double acquisition_max_cross_track_m = 0.5;
+  double acquisition_max_heading_rad = control::deg_to_rad(20.0);
+  /// The end of an open path: once the tractor's projection is within this arc length of the
+  /// end (m, in [0, 10]; past the end counts as 0), guidance hands the steering back
+  /// (path_complete, standby). 0.1 m: what the tractor travels in one 0.1 s period at 1 m/s,
+  /// so the hand-back is in the last sample before the end point.
+  double path_end_tolerance_m = 0.1;
   LoopOptions loop;
   SupervisorOptions supervisor;
   /// Throws std::invalid_argument naming the field (e.g. "loop.period_s must be in (0.01, 1]").

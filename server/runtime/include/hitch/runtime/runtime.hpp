@@ -35,7 +35,9 @@ struct RequestResult {
   bool accepted = false;
   Refusal refusal = Refusal::kStopped;
   std::uint32_t faults = 0;  ///< Active faults when refused with kFaultActive.
-  Mode mode = Mode::kOff;    ///< After the request.
+  /// When refused with kNotOnPath or kPathComplete: where the vehicle is (SampleResult).
+  PathFigures figures;
+  Mode mode = Mode::kOff;  ///< After the request.
   SupervisorState state = SupervisorState::kInitialising;
 };
 

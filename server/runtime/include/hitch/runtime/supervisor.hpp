@@ -5,8 +5,10 @@
 /// actuators. docs/safety.md lists every fault, its detection and its reaction.
 ///
 ///   kInitialising --(estimator warmed up, no fault)--> kStandby
-///   kStandby  --engage request, no fault, mode != off--> kEngaged     (else refused, reason)
+///   kStandby  --engage request, no fault, mode != off, on the path, not at its end--> kEngaged
+///                                                                      (else refused, reason)
 ///   kEngaged  --disengage request or mode off--> kStandby
+///   kEngaged  --the tractor at the end of an open path--> kStandby     (path complete)
 ///   kEngaged  --any fault (solver: after max_fallback_samples)--> kSafeState (latched)
 ///   kSafeState --engage request, all faults cleared--> kEngaged       (explicit re-engage)
 ///   kSafeState --disengage request--> kStandby                         (acknowledge)
@@ -41,7 +43,8 @@ inline constexpr std::uint32_t kSolverFailure = 1u << 9;         ///< Fallbacks 
 inline constexpr std::uint32_t kEstimatorFailure = 1u << 10;     ///< Estimator failed/non-finite.
 inline constexpr std::uint32_t kWatchdog = 1u << 11;             ///< The loop stalled.
 inline constexpr std::uint32_t kSendFailure = 1u << 12;          ///< Command frames not sent.
-inline constexpr int kCount = 13;
+inline constexpr std::uint32_t kOffPath = 1u << 13;  ///< Engaged and off the path (confirmed).
+inline constexpr int kCount = 14;
 /// The faults of a measurement that arrived too long ago (the age limits).
 inline constexpr std::uint32_t kAgeFaults =
     kTractorGnssStale | kTrailerGnssStale | kTractorSteerStale | kTrailerFeedbackStale;
@@ -66,6 +69,14 @@ struct SupervisorInput {
   bool watchdog_tripped = false;  ///< The watchdog fired since the last sample.
   bool send_failed = false;       ///< The previous sample's command frames were not all sent.
   Mode mode = Mode::kOff;         ///< The active mode.
+  /// Both bodies are within the acquisition window of the path (PathMonitor): an engagement
+  /// needs it.
+  bool on_path = true;
+  /// The tractor is at (or past) the end of an open path: an engagement ends (path complete)
+  /// and none is granted.
+  bool at_path_end = false;
+  /// Engaged and off the path beyond the limits for the confirmation time (PathMonitor).
+  bool off_path = false;
 };
 
 enum class Request : std::uint8_t { kNone, kEngage, kDisengage };
@@ -77,11 +88,13 @@ enum class Refusal : std::uint8_t {
   kFaultActive,   ///< Engage while a fault is active (SupervisorDecision::faults says which).
   kInitialising,  ///< Engage before the estimator has warmed up.
   kAlreadyEngaged,
-  kNotEngaged,  ///< Disengage while not engaged or in the safe state.
-  kQueueFull,   ///< The loop's request mailbox is full (retry).
-  kTimeout,     ///< The loop did not answer in time (it is stalled or stopped).
-  kStopped,     ///< The runtime is not running.
-  kEngaged,     ///< Not while guidance is engaged (e.g. changing the path): disengage first.
+  kNotEngaged,    ///< Disengage while not engaged or in the safe state.
+  kQueueFull,     ///< The loop's request mailbox is full (retry).
+  kTimeout,       ///< The loop did not answer in time (it is stalled or stopped).
+  kStopped,       ///< The runtime is not running.
+  kEngaged,       ///< Not while guidance is engaged (e.g. changing the path): disengage first.
+  kNotOnPath,     ///< Engage outside the acquisition window (the request's figures say where).
+  kPathComplete,  ///< Engage with the tractor at the end of an open path: nothing left to drive.
 };
 [[nodiscard]] std::string_view to_string(Refusal refusal) noexcept;
 
@@ -92,6 +105,8 @@ struct SupervisorDecision {
   std::uint32_t trip_faults = 0;     ///< Latched: what caused the current safe state.
   bool steer = false;                ///< Send the controller's commands (state == kEngaged).
   Refusal refusal = Refusal::kNone;  ///< For the request of this sample.
+  /// This sample ended the engagement at the end of the path (kEngaged -> kStandby).
+  bool completed = false;
   [[nodiscard]] bool changed() const noexcept { return state != previous; }
 };
 

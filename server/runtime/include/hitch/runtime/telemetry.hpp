@@ -13,6 +13,7 @@
 #include "hitch/control/estimator/moving_horizon_estimator.hpp"
 #include "hitch/control/types.hpp"
 #include "hitch/runtime/options.hpp"
+#include "hitch/runtime/path_monitor.hpp"
 #include "hitch/runtime/supervisor.hpp"
 #include "hitch/runtime/vehicle_link.hpp"
 
@@ -60,9 +61,23 @@ struct SampleTelemetry {
   /// Distance of the ESTIMATED body points to the path, m (the vehicle's truth is unknown here).
   double tractor_error_m = 0.0;
   double trailer_error_m = 0.0;
+  /// Estimated yaw minus the path tangent at each body's projection, rad, in (-pi, pi].
+  double tractor_heading_error_rad = 0.0;
+  double trailer_heading_error_rad = 0.0;
   bool tractor_on_curve = false;
   bool trailer_on_curve = false;
-  double progress_m = 0.0;  ///< Tractor arc length travelled along the path since start.
+  /// Tractor arc length travelled along the path since the trackers last acquired it, m: since
+  /// the engagement while engaged (they re-acquire every sample while not engaged).
+  double progress_m = 0.0;
+  /// The tractor's progress along the path: from the path's start (done), to its end
+  /// (remaining, NaN on a closed path) and the time that takes at the estimated speed.
+  PathProgress path_progress;
+  /// The last engagement ended at the end of the path (guidance handed the steering back);
+  /// until the next engagement or path switch.
+  bool path_complete = false;
+  /// The off-path fault's figures when it tripped the current safe state (body kNone: it did
+  /// not).
+  PathFigures off_path;
 
   LinkCounters link;  ///< The vehicle link's frame counters after this sample (cumulative).
 
@@ -85,6 +100,9 @@ enum class EventKind : std::uint8_t {
   kPathChanged,      ///< A new path is followed from this sample on.
   kWatchdogTripped,  ///< The watchdog sent the safe state because the loop stalled.
   kStopped,          ///< The loop ended.
+  /// The tractor reached the end of an open path: guidance hands the steering back (the
+  /// state change to standby follows in the same sample); `figures` are the tractor's.
+  kPathComplete,
 };
 [[nodiscard]] std::string_view to_string(EventKind kind) noexcept;
 
@@ -98,6 +116,11 @@ struct RuntimeEvent {
   SupervisorState to_state = SupervisorState::kInitialising;
   std::uint32_t faults = 0;
   Refusal refusal = Refusal::kNone;
+  /// kRequestRefused with kNotOnPath / kPathComplete: where the vehicle is; kFaultRaised and
+  /// kStateChanged with fault::kOffPath: the off-path figures; kPathComplete: the tractor's.
+  PathFigures figures;
+  /// kStateChanged: the engagement ended at the end of the path (kEngaged -> kStandby).
+  bool path_complete = false;
 };
 static_assert(std::is_trivially_copyable_v<RuntimeEvent>);
 
