@@ -24,6 +24,7 @@ add_library(hitch_app_lib STATIC
   dashboard_dir.cpp
   csv_writer.cpp
   live_stream.cpp
+  path_figures.cpp
   run_recorder.cpp
   serve_command.cpp
   serve_config.cpp

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "json_values.hpp"
+#include "path_figures.hpp"
 #include "run_recorder.hpp"
 #include "wall_clock.hpp"
 
@@ -111,6 +112,9 @@ std::string LiveStream::telemetry_message(const runtime::SampleTelemetry& t,
   j["horizon_m"] = {{"tractor", horizon(t.predicted_tractor_m, t.predicted_points)},
                     {"trailer", horizon(t.predicted_trailer_m, t.predicted_points)}};
   j["progress_m"] = finite_or_null(t.progress_m);
+  j["progress"] = progress_json(t.path_progress);
+  j["path_complete"] = t.path_complete;
+  j["off_path"] = path_figures_json(t.off_path);
   j["ages_s"] = {{"tractor_gnss", finite_or_null(t.tractor_gnss_age_s)},
                  {"trailer_gnss", finite_or_null(t.trailer_gnss_age_s)},
                  {"tractor_steer", finite_or_null(t.tractor_steer_age_s)},

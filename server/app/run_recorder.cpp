@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "path_figures.hpp"
 #include "summary_json.hpp"
 #include "telemetry_log.hpp"
 #include "wall_clock.hpp"
@@ -59,6 +60,9 @@ db::SampleRow RunRecorder::to_row(const runtime::SampleTelemetry& t, std::int64_
   r.lateness_s = t.lateness_s;
   r.gnss_to_command_s = t.gnss_to_command_s;
   r.progress_m = t.progress_m;
+  r.path_done_m = t.path_progress.done_m;
+  r.path_remaining_m = t.path_progress.remaining_m;
+  r.time_to_go_s = t.path_progress.time_to_go_s;
   r.agent_count =
       static_cast<std::uint8_t>(t.agents.count < 0 ? 0 : (t.agents.count > 2 ? 2 : t.agents.count));
   for (int k = 0; k < r.agent_count; ++k) {
@@ -92,13 +96,27 @@ db::EventRow RunRecorder::to_row(const runtime::RuntimeEvent& e, std::int64_t ru
       d["from"] = runtime::to_string(e.from_state);
       d["to"] = runtime::to_string(e.to_state);
       d["faults"] = fault_names(e.faults);
+      if (e.path_complete) {
+        d["reason"] = "path_complete";
+        d["path"] = path_figures_json(e.figures);
+      }
+      if ((e.faults & runtime::fault::kOffPath) != 0) d["off_path"] = path_figures_json(e.figures);
       break;
     case runtime::EventKind::kFaultRaised:
+      d["faults"] = fault_names(e.faults);
+      if ((e.faults & runtime::fault::kOffPath) != 0) d["off_path"] = path_figures_json(e.figures);
+      break;
     case runtime::EventKind::kFaultCleared: d["faults"] = fault_names(e.faults); break;
     case runtime::EventKind::kRequestRefused:
       d["refusal"] = runtime::to_string(e.refusal);
       d["faults"] = fault_names(e.faults);
+      if (e.refusal == runtime::Refusal::kNotOnPath) {
+        d["acquisition"] = path_figures_json(e.figures);
+      } else if (e.refusal == runtime::Refusal::kPathComplete) {
+        d["path"] = path_figures_json(e.figures);
+      }
       break;
+    case runtime::EventKind::kPathComplete: d["path"] = path_figures_json(e.figures); break;
     default: d["mode"] = runtime::to_string(e.to_mode); break;
   }
   r.detail_json = d.dump();
@@ -157,7 +175,14 @@ void RunRecorder::on_event(const runtime::RuntimeEvent& e) {
       begin(e.to_mode, e.time_ns);
     } else if (e.from_state == SupervisorState::kEngaged) {
       if (e.to_state == SupervisorState::kSafeState) {
-        end(db::RunOutcome::kSafeState, "safe state: " + fault_names(e.faults), e.time_ns);
+        std::string reason = "safe state: " + fault_names(e.faults);
+        if ((e.faults & runtime::fault::kOffPath) != 0) {
+          reason += " (" + describe_off_path(e.figures) + ")";
+        }
+        end(db::RunOutcome::kSafeState, reason, e.time_ns);
+      } else if (e.path_complete) {
+        end(db::RunOutcome::kCompleted, "path complete: " + describe_path_end(e.figures),
+            e.time_ns);
       } else {
         end(db::RunOutcome::kStopped, "disengaged", e.time_ns);
       }

@@ -5,7 +5,8 @@
 /// neither component knows the other.
 ///
 /// A run begins when guidance engages and ends when it stops steering: disengaged (outcome
-/// stopped), safe state (outcome safe_state, the faults as the reason), the service stopping
+/// stopped), safe state (outcome safe_state, the faults as the reason, with the figures of an
+/// off-path fault), the end of an open path (outcome completed), the service stopping
 /// (stopped). A mode switch while engaged ends the run and begins a new one with the new
 /// structure, so that a run always has one controller (the history compares runs). Every
 /// sample of a run is stored; every event is stored, with its run when there is one. At the end

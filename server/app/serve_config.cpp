@@ -478,6 +478,11 @@ void visit_schema(V& v, C& c) {
              {Mode::kOff, Mode::kCentralized, Mode::kDecentralized, Mode::kDistributed});
     v.flag("engage_at_start", r.engage_at_start, &c.engage_at_start_set);
     v.number("speed_mps", r.speed_mps, Range{0.0, 10.0, true, false});
+    v.number("acquisition_max_cross_track_m", r.acquisition_max_cross_track_m,
+             Range{0.0, 10.0, true, false});
+    v.degrees("acquisition_max_heading_deg", r.acquisition_max_heading_rad,
+              Range{0.0, 90.0, true, false});
+    v.number("path_end_tolerance_m", r.path_end_tolerance_m, Range{0.0, 10.0});
   });
   v.section("controller", [&] {
     auto& k = r.controller;
@@ -569,6 +574,9 @@ void visit_schema(V& v, C& c) {
     v.number("watchdog_timeout_s", s.watchdog_timeout_s, kUpToTenSeconds);
     v.integer("max_e2e_errors", s.max_e2e_errors, IntRange{0, 10000});
     v.number("e2e_window_s", s.e2e_window_s, Range{0.0, 60.0, true, false});
+    v.number("max_cross_track_m", s.max_cross_track_m, Range{0.0, 100.0, true, false});
+    v.degrees("max_heading_error_deg", s.max_heading_error_rad, Range{0.0, 180.0, true, false});
+    v.number("off_path_confirm_s", s.off_path_confirm_s, Range{0.0, 10.0});
   });
   v.section("vehicle", [&] {
     v.text("transport", c.transport, &check_transport);
@@ -754,6 +762,13 @@ void validate_serve_config(const ServeConfig& c) {
           "<= loop.period_s / 10", r.loop.period_s / 10.0);
   require(r.supervisor.watchdog_timeout_s > r.loop.period_s, "supervisor.watchdog_timeout_s",
           r.supervisor.watchdog_timeout_s, "> loop.period_s", r.loop.period_s);
+  require(r.acquisition_max_cross_track_m < r.supervisor.max_cross_track_m,
+          "guidance.acquisition_max_cross_track_m", r.acquisition_max_cross_track_m,
+          "< supervisor.max_cross_track_m", r.supervisor.max_cross_track_m);
+  require(r.acquisition_max_heading_rad < r.supervisor.max_heading_error_rad,
+          "guidance.acquisition_max_heading_deg",
+          control::rad_to_deg(r.acquisition_max_heading_rad), "< supervisor.max_heading_error_deg",
+          control::rad_to_deg(r.supervisor.max_heading_error_rad));
   require(r.controller.ipopt.acceptable_tolerance >= r.controller.ipopt.tolerance,
           "controller.ipopt.acceptable_tolerance", r.controller.ipopt.acceptable_tolerance,
           ">= controller.ipopt.tolerance", r.controller.ipopt.tolerance);

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "path_figures.hpp"
+
 namespace hitch::app {
 
 std::string fault_names(std::uint32_t faults) {
@@ -44,8 +46,10 @@ void TelemetryLog::on_event(const runtime::RuntimeEvent& e) {
       break;
     case EventKind::kStateChanged:
       if (e.to_state == runtime::SupervisorState::kSafeState) {
-        spdlog::warn("SAFE STATE: steering held, guidance not active (faults: {})",
-                     fault_names(e.faults));
+        spdlog::warn(
+            "SAFE STATE: steering held, guidance not active (faults: {}{})", fault_names(e.faults),
+            (e.faults & runtime::fault::kOffPath) != 0 ? "; " + describe_off_path(e.figures)
+                                                       : std::string());
       } else {
         spdlog::info("supervisor {} -> {}", runtime::to_string(e.from_state),
                      runtime::to_string(e.to_state));
@@ -54,13 +58,23 @@ void TelemetryLog::on_event(const runtime::RuntimeEvent& e) {
     case EventKind::kFaultRaised: spdlog::warn("fault raised: {}", fault_names(e.faults)); break;
     case EventKind::kFaultCleared: spdlog::info("fault cleared: {}", fault_names(e.faults)); break;
     case EventKind::kRequestRefused:
-      spdlog::warn("request refused: {} (faults: {})", runtime::to_string(e.refusal),
-                   fault_names(e.faults));
+      if (e.refusal == runtime::Refusal::kNotOnPath) {
+        spdlog::warn("request refused: not_on_path: {}", describe_acquisition(e.figures));
+      } else if (e.refusal == runtime::Refusal::kPathComplete) {
+        spdlog::warn("request refused: path_complete: {}", describe_path_end(e.figures));
+      } else {
+        spdlog::warn("request refused: {} (faults: {})", runtime::to_string(e.refusal),
+                     fault_names(e.faults));
+      }
       break;
     case EventKind::kPathChanged: spdlog::info("path changed (sample {})", e.sample_index); break;
     case EventKind::kWatchdogTripped: spdlog::error("watchdog tripped"); break;
     case EventKind::kStopped:
       spdlog::info("control loop stopped after {} samples", e.sample_index);
+      break;
+    case EventKind::kPathComplete:
+      spdlog::info("path complete: {}; guidance hands the steering back",
+                   describe_path_end(e.figures));
       break;
   }
 }

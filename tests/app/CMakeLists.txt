@@ -61,6 +61,9 @@ target_link_libraries(test_api_bad_input PRIVATE hitch_app_lib hitch_http_test_c
 hitch_add_test(test_api_stream test_api_stream.cpp)
 target_link_libraries(test_api_stream PRIVATE hitch_app_lib hitch_http_test_client)
 
+hitch_add_test(test_api_path test_api_path.cpp)
+target_link_libraries(test_api_path PRIVATE hitch_app_lib hitch_http_test_client)
+
 hitch_add_test(test_api_storage test_api_storage.cpp)
 target_link_libraries(test_api_storage PRIVATE hitch_app_lib hitch_http_test_client hitch::db)
 

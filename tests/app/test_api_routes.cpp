@@ -321,7 +321,7 @@ TEST_F(ApiRoutes, SamplesAsJsonAndCsv) {
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["run_id"], id);
   const json& columns = j["columns"];
-  ASSERT_EQ(columns.size(), 48u) << columns.dump();
+  ASSERT_EQ(columns.size(), 51u) << columns.dump();
   EXPECT_EQ(columns[0], "index");
   EXPECT_EQ(columns[1], "t_s");
   const auto col = [&](std::string_view name) {

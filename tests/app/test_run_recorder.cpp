@@ -127,5 +127,102 @@ TEST(RunRecorder, RecordsRunsSamplesEventsAndSummaries) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(RunRecorder, TheEndOfThePathCompletesARunAndAnOffPathTripNamesItsFigures) {
+  const auto dir = std::filesystem::temp_directory_path() / "hitch_run_recorder_path_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "hitch.db";
+  using runtime::Mode;
+  using runtime::SupervisorState;
+  runtime::PathFigures end;
+  end.body = runtime::Body::kTractor;
+  end.s_m = 236.62;
+  end.remaining_m = 0.04;
+  runtime::PathFigures off;
+  off.body = runtime::Body::kTrailer;
+  off.cross_track_m = 1.034;
+  off.heading_error_rad = 0.2;
+  off.duration_s = 0.5;
+  off.max_cross_track_m = 1.0;
+  off.max_heading_rad = control::deg_to_rad(45.0);
+  {
+    db::StoreWriter writer(file, db::StoreOptions{});
+    RunRecorder rec(writer, RunContext{});
+    // Run 1 ends at the end of the path: the loop's path_complete event, then the state change.
+    rec.on_event(
+        state_event(1, SupervisorState::kStandby, SupervisorState::kEngaged, Mode::kCentralized));
+    runtime::SampleTelemetry t = sample(2, Mode::kCentralized);
+    t.path_progress = {236.5, 0.12, 0.13};
+    rec.on_sample(t);
+    runtime::RuntimeEvent complete;
+    complete.kind = runtime::EventKind::kPathComplete;
+    complete.sample_index = 3;
+    complete.time_ns = 1'300'000'000;
+    complete.figures = end;
+    rec.on_event(complete);
+    runtime::RuntimeEvent handed_back =
+        state_event(3, SupervisorState::kEngaged, SupervisorState::kStandby, Mode::kCentralized);
+    handed_back.path_complete = true;
+    handed_back.figures = end;
+    rec.on_event(handed_back);
+    EXPECT_EQ(rec.current_run(), 0);
+    // Run 2 ends off the path.
+    rec.on_event(
+        state_event(10, SupervisorState::kStandby, SupervisorState::kEngaged, Mode::kCentralized));
+    rec.on_sample(sample(11, Mode::kCentralized));
+    runtime::RuntimeEvent tripped =
+        state_event(12, SupervisorState::kEngaged, SupervisorState::kSafeState, Mode::kCentralized,
+                    runtime::fault::kOffPath);
+    tripped.figures = off;
+    rec.on_event(tripped);
+    writer.close();
+  }
+  db::Store store = db::Store::open_read_only(file);
+  const db::RunPage page = store.list_runs(db::RunFilter{});
+  ASSERT_EQ(page.total, 2);
+  const db::RunInfo& completed = page.runs[1];  // newest first
+  const db::RunInfo& off_path = page.runs[0];
+  ASSERT_TRUE(completed.end && off_path.end);
+  EXPECT_EQ(completed.end->outcome, db::RunOutcome::kCompleted);
+  EXPECT_EQ(completed.end->reason,
+            "path complete: the tractor reached the end of the path at 236.6 m (0.04 m left)");
+  EXPECT_EQ(off_path.end->outcome, db::RunOutcome::kSafeState);
+  EXPECT_EQ(off_path.end->reason,
+            "safe state: off_path (trailer 1.03 m from the path (limit 1.00 m), heading error "
+            "11.5 deg (limit 45 deg), for 0.50 s)");
+  // The progress columns of the sample, and the figures in the events' details.
+  const std::vector<db::SampleRow> rows = store.samples(completed.id, 0.0, 1e9);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].path_done_m, 236.5);
+  EXPECT_EQ(rows[0].path_remaining_m, 0.12);
+  EXPECT_EQ(rows[0].time_to_go_s, 0.13);
+  bool saw_complete = false, saw_reason = false;
+  for (const db::EventRow& e : store.events(completed.id)) {
+    const nlohmann::json d = nlohmann::json::parse(e.detail_json);
+    if (e.kind == "path_complete") {
+      saw_complete = true;
+      EXPECT_EQ(d.at("path").at("body"), "tractor");
+      EXPECT_DOUBLE_EQ(d.at("path").at("remaining_m").get<double>(), 0.04);
+    }
+    if (e.kind == "state_changed" && d.at("to") == "standby") {
+      saw_reason = d.at("reason") == "path_complete";
+    }
+  }
+  EXPECT_TRUE(saw_complete);
+  EXPECT_TRUE(saw_reason);
+  bool saw_figures = false;
+  for (const db::EventRow& e : store.events(off_path.id)) {
+    const nlohmann::json d = nlohmann::json::parse(e.detail_json);
+    if (e.kind == "state_changed" && d.at("to") == "safe_state") {
+      saw_figures = true;
+      EXPECT_EQ(d.at("off_path").at("body"), "trailer");
+      EXPECT_DOUBLE_EQ(d.at("off_path").at("duration_s").get<double>(), 0.5);
+      EXPECT_NEAR(d.at("off_path").at("heading_error_deg").get<double>(), 11.459, 1e-3);
+    }
+  }
+  EXPECT_TRUE(saw_figures);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace hitch::app

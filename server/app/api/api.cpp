@@ -8,6 +8,7 @@
 #include "api/api_state.hpp"
 #include "api/service_metrics.hpp"
 #include "hitch/db/store_writer.hpp"
+#include "path_figures.hpp"
 #include "run_recorder.hpp"
 #include "telemetry_hub.hpp"
 
@@ -254,7 +255,9 @@ nlohmann::json status_body(const State& s) {
   j["supervisor"] = {{"state", runtime::to_string(rt.state())},
                      {"faults", fault_array(faults)},
                      {"trip_faults", fault_array(latest ? latest->trip_faults : 0)},
-                     {"steering", latest ? latest->steering : false}};
+                     {"steering", latest ? latest->steering : false},
+                     {"off_path", latest ? path_figures_json(latest->off_path) : nullptr},
+                     {"path_complete", latest ? latest->path_complete : false}};
   nlohmann::json all_faults = fault_array(faults);
   if (store.degraded) all_faults.push_back("storage_degraded");
   j["faults"] = all_faults;
@@ -298,6 +301,7 @@ nlohmann::json status_body(const State& s) {
   } else {
     j["estimator"] = nullptr;
   }
+  j["progress"] = latest ? progress_json(latest->path_progress) : nlohmann::json(nullptr);
   const std::int64_t run_id = s.services.recorder->current_run();
   j["run"] = run_id == 0 ? nlohmann::json(nullptr) : nlohmann::json{{"id", run_id}};
   j["loop"] = {{"period_s", rt.options().loop.period_s},

@@ -6,6 +6,7 @@
 
 #include "api/api_state.hpp"
 #include "hitch/runtime/supervisor.hpp"
+#include "path_figures.hpp"
 
 namespace hitch::app::api {
 
@@ -91,6 +92,14 @@ http::Response refused(const runtime::RequestResult& result, std::string_view wh
     case runtime::Refusal::kEngaged:
       message += "not while guidance is engaged; disengage first";
       break;
+    case runtime::Refusal::kNotOnPath:
+      message += describe_acquisition(result.figures) +
+                 ": drive onto the path, in its direction of travel, first";
+      break;
+    case runtime::Refusal::kPathComplete:
+      message += describe_path_end(result.figures) +
+                 ": activate a path, or drive back onto this one, to engage again";
+      break;
     case runtime::Refusal::kNone: message += "no reason given"; break;
   }
   nlohmann::json body = {{"error",
@@ -100,6 +109,11 @@ http::Response refused(const runtime::RequestResult& result, std::string_view wh
                            {"faults", fault_array(result.faults)},
                            {"mode", runtime::to_string(result.mode)},
                            {"state", runtime::to_string(result.state)}}}};
+  if (result.refusal == runtime::Refusal::kNotOnPath) {
+    body["error"]["acquisition"] = path_figures_json(result.figures);
+  } else if (result.refusal == runtime::Refusal::kPathComplete) {
+    body["error"]["path"] = path_figures_json(result.figures);
+  }
   return json_response(409, body);
 }
 

@@ -71,7 +71,8 @@ nlohmann::json status_body(const State& s);
 // ---- Helpers shared by the routes (api_common.cpp).
 /// A JSON response (dumped; invalid UTF-8 replaced).
 http::Response json_response(int status, const nlohmann::json& body);
-/// 409 `refused` with the refusal and the fault names.
+/// 409 `refused` with the refusal and the fault names; with `acquisition` (not_on_path) or
+/// `path` (path_complete), the figures of where the vehicle is.
 http::Response refused(const runtime::RequestResult& result, std::string_view what);
 /// {"accepted": true, "mode", "state"}.
 nlohmann::json answer_body(const runtime::RequestResult& result);

@@ -155,6 +155,9 @@ void write_row(CellWriter& w, const db::SampleRow& r) {
   } else {
     for (int c = 0; c < 4; ++c) w.null();
   }
+  w.number(r.path_done_m, kPosition);
+  w.number(r.path_remaining_m, kPosition);
+  w.number(r.time_to_go_s, kTime);
 }
 
 }  // namespace
@@ -207,7 +210,10 @@ const std::vector<std::string_view>& sample_columns() {
                                                         "true_x_t_m",
                                                         "true_y_t_m",
                                                         "true_x_i_m",
-                                                        "true_y_i_m"};
+                                                        "true_y_i_m",
+                                                        "path_done_m",
+                                                        "path_remaining_m",
+                                                        "time_to_go_s"};
   return columns;
 }
 
