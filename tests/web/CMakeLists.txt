@@ -42,7 +42,7 @@ endif()
 set(_hitch_web_shots ${CMAKE_CURRENT_BINARY_DIR}/screenshots)
 file(MAKE_DIRECTORY ${_hitch_web_shots})
 
-foreach(_scenario live control trajectories history reconnect faults network)
+foreach(_scenario live control trajectories history reconnect faults network pathend)
   add_test(NAME web.${_scenario}
            COMMAND ${NODE_EXE} --test --test-reporter=tap
                    ${CMAKE_CURRENT_SOURCE_DIR}/${_scenario}.test.mjs

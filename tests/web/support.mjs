@@ -132,7 +132,8 @@ export class HitchServer {
    *  (then guidance.engage_at_start is set: with a real bus it defaults to false). */
   /** host: the address to listen on (127.0.0.1, or a non-loopback one: a client "from the
    *  network", for whom reads need the token). */
-  constructor({ workDir, transport = null, host = '127.0.0.1' }) {
+  /** config: more TOML lines per section, e.g. {supervisor: ['off_path_confirm_s = 0']}. */
+  constructor({ workDir, transport = null, host = '127.0.0.1', config = {} }) {
     this.exe = hitchExe();
     this.transport = transport;
     this.host = host;
@@ -155,8 +156,11 @@ export class HitchServer {
         '# default) would trip the watchdog into the safe state, which is not what these tests are',
         '# about (the runtime tests cover the watchdog). 1 s keeps a real stall detectable.',
         'watchdog_timeout_s = 1.0',
+        ...(config.supervisor || []),
         '',
-        ...(transport ? ['[guidance]', 'engage_at_start = true', ''] : []),
+        ...(transport || config.guidance
+          ? ['[guidance]', ...(transport ? ['engage_at_start = true'] : []), ...(config.guidance || []), '']
+          : []),
         '[http]',
         `token = ${JSON.stringify(TOKEN)}`,
         `read_token = ${JSON.stringify(READ_TOKEN)}`,
@@ -605,8 +609,13 @@ export async function openDashboard(page, server) {
  *   options.vehicle === 'udp': the vehicle is a VehicleProcess (session.vehicle) instead of
  *   the embedded one. options.network: the service listens on networkAddress(), and the
  *   browser reaches it there (then the page has no token yet: open it in the body).
+ *   options.config: more lines of the service's TOML by section ({supervisor, guidance}).
  */
-export function scenario(name, body, { timeoutMs = 240000, open = true, vehicle = 'embedded', network = false } = {}) {
+export function scenario(
+  name,
+  body,
+  { timeoutMs = 240000, open = true, vehicle = 'embedded', network = false, config = {} } = {},
+) {
   test(name, { timeout: timeoutMs }, async (t) => {
     const started = Date.now();
     hitchExe(); // the environment first: a missing variable is reported before anything starts
@@ -631,6 +640,7 @@ export function scenario(name, body, { timeoutMs = 240000, open = true, vehicle 
         workDir,
         transport: s.vehicle ? s.vehicle.serveTransport : null,
         host: network ? networkAddress() : '127.0.0.1',
+        config,
       });
       await s.server.start();
       s.api = new Api(s.server);

@@ -1,8 +1,10 @@
 // Status and banners: the connection indicator (#connection) and the disconnected banner with
 // its retry countdown, the fault banner (#fault-banner: red for supervisor faults, amber when
-// the only fault is storage_degraded), the safe-state and token-needed banners, and the status
-// panel (mode, supervisor state, link, trajectory, run, estimator, loop, storage). Fed by the
-// stream's hello/telemetry and by GET /api/v1/status polls.
+// the only fault is storage_degraded), the safe-state banner (with the figures of an off-path
+// trip), the path-complete banner (green: guidance handed back at the end of the path), the
+// token-needed banner, and the status panel (mode, supervisor state, progress along the path,
+// link, trajectory, run, estimator, loop, storage). Fed by the stream's hello/telemetry and by
+// GET /api/v1/status polls.
 
 const $ = (id) => document.getElementById(id);
 
@@ -12,6 +14,34 @@ function text(id, value) {
 }
 
 const age = (v) => (Number.isFinite(v) ? (v < 1 ? `${Math.round(v * 1000)} ms` : `${v.toFixed(1)} s`) : '–');
+const metres = (v) => `${v.toFixed(1)} m`;
+
+/** "1 min 56 s", "42 s", "1 h 02 min". */
+export function duration(s) {
+  if (!Number.isFinite(s) || s < 0) return '–';
+  const total = Math.round(s);
+  if (total >= 3600) return `${Math.floor(total / 3600)} h ${String(Math.floor((total % 3600) / 60)).padStart(2, '0')} min`;
+  if (total >= 60) return `${Math.floor(total / 60)} min ${total % 60} s`;
+  return `${total} s`;
+}
+
+/** The progress line: done, to go and time to go on an open path; the lap position on a closed one. */
+export function progressText(p) {
+  if (!p || !Number.isFinite(p.done_m)) return '–';
+  if (!Number.isFinite(p.remaining_m)) return `${metres(p.done_m)} into the lap (closed path: no end)`;
+  if (p.remaining_m < 0.05) return `${metres(p.done_m)} done · at the end of the path`;
+  return `${metres(p.done_m)} done · ${metres(p.remaining_m)} to go · ${duration(p.time_to_go_s)} at this speed`;
+}
+
+/** "trailer 1.23 m from the path (limit 1.00 m), heading error 4.1 deg (limit 45 deg), for 0.50 s". */
+export function offPathText(f) {
+  if (!f || !f.body) return '';
+  const n = (v, d) => (Number.isFinite(v) ? v.toFixed(d) : '?');
+  return `${f.body} ${n(f.cross_track_m, 2)} m from the path (limit ${n(f.max_cross_track_m, 2)} m), heading error ${n(
+    f.heading_error_deg,
+    1,
+  )} deg (limit ${n(f.max_heading_deg, 0)} deg), for ${n(f.duration_s, 2)} s`;
+}
 
 export class StatusView {
   constructor() {
@@ -19,12 +49,17 @@ export class StatusView {
     this.disconnected = $('disconnected-banner');
     this.faultBanner = $('fault-banner');
     this.stateBanner = $('state-banner');
+    this.completeBanner = $('complete-banner');
     this.authBanner = $('auth-banner');
     this.conn = { state: 'disconnected', reason: 'connecting', retryAt: 0, attempt: 0 };
     this.telemetryFaults = null;
     this.telemetryAtMs = 0;
     this.statusFaults = [];
     this.tripFaults = [];
+    this.offPath = null;
+    this.pathComplete = false;
+    this.pathName = '';
+    this.progress = null;
     this.state = '';
     this.stale = true;
     this.authNeeded = false;
@@ -76,6 +111,9 @@ export class StatusView {
     if (!this.telemetryFresh()) {
       text('status-mode', s.mode || '–');
       this.setState(sup.state || '–');
+      this.offPath = sup.off_path || null;
+      this.pathComplete = Boolean(sup.path_complete);
+      this.setProgress(s.progress);
     }
     const link = s.link || {};
     const frames = link.frames && Number.isFinite(link.frames.received) ? `${link.frames.received} frames received` : '';
@@ -87,6 +125,7 @@ export class StatusView {
       )} / ${age(link.trailer_feedback_age_s)}`,
     );
     const traj = s.trajectory || {};
+    this.pathName = traj.name || '';
     text('status-trajectory', traj.name || '–');
     const length = Number.isFinite(traj.length_m) ? ` · ${traj.length_m.toFixed(1)} m` : '';
     text(
@@ -124,10 +163,21 @@ export class StatusView {
     this.telemetryFaults = Array.isArray(msg.faults) ? msg.faults : [];
     // The same message that says "safe_state" says what tripped it (not the next 2 s poll).
     if (Array.isArray(msg.trip_faults)) this.tripFaults = msg.trip_faults;
+    this.offPath = msg.off_path || null;
+    this.pathComplete = Boolean(msg.path_complete);
     this.telemetryAtMs = Date.now();
     text('status-mode', msg.mode || '–');
     this.setState(msg.state || '–');
+    this.setProgress(msg.progress);
     this.renderFaults();
+  }
+
+  setProgress(p) {
+    this.progress = p || null;
+    text('status-progress', progressText(this.progress));
+    const e = $('status-progress');
+    const remaining = this.progress && Number.isFinite(this.progress.remaining_m) ? this.progress.remaining_m.toFixed(2) : '';
+    if (e.dataset.remainingM !== remaining) e.dataset.remainingM = remaining;
   }
 
   onDropped(count) {
@@ -183,6 +233,18 @@ export class StatusView {
         'state-trip',
         this.tripFaults.length ? `tripped by ${this.tripFaults.join(', ')}` : 'cause not reported',
       );
+    }
+    // An off-path trip says where the vehicle was: which body, how far, for how long.
+    const figures = safe && this.tripFaults.includes('off_path') ? offPathText(this.offPath) : '';
+    text('state-figures', figures ? `Off the path: ${figures}.` : '');
+    const figuresHidden = !figures;
+    if ($('state-figures').hidden !== figuresHidden) $('state-figures').hidden = figuresHidden;
+    const complete = this.state === 'standby' && this.pathComplete;
+    if (this.completeBanner.hidden === complete) this.completeBanner.hidden = !complete;
+    if (complete) {
+      text('complete-path', this.pathName ? `"${this.pathName}"` : 'the path');
+      const done = this.progress && Number.isFinite(this.progress.done_m) ? ` (${metres(this.progress.done_m)})` : '';
+      text('complete-detail', done);
     }
   }
 }
