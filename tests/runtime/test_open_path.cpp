@@ -346,11 +346,20 @@ void drive_field_pattern_to_its_end(LockstepRig& rig, const char* name) {
   EXPECT_EQ(changed->to_state, SupervisorState::kStandby);
   EXPECT_TRUE(changed->path_complete);
   EXPECT_LT(complete - rig.events.data(), changed - rig.events.data()) << "path_complete first";
+  // The last 3 s (the horizon reaching past the end) on the last pass, a straight: the steering
+  // stays straight too, no turning towards the end point.
+  double last_command_rad = 0.0;
+  for (std::size_t k = rig.history.size() - 31; k + 1 < rig.history.size(); ++k) {
+    last_command_rad = std::max({last_command_rad, std::abs(rig.history[k].command.tractor_rad),
+                                 std::abs(rig.history[k].command.trailer_rad)});
+  }
+  EXPECT_LT(last_command_rad, 3.0 * kDegRad);
   const control::RunMetrics m = rig.vehicle.summary().metrics;
   std::printf(
       "%s field pattern (%.1f m) on wet grass, TRUE errors mean/max (m): tractor straight "
       "%.3f/%.3f curved %.3f/%.3f, trailer straight %.3f/%.3f curved %.3f/%.3f; estimated max "
-      "distance %.3f/%.3f m, max heading error %.1f/%.1f deg (tractor/trailer); %zu samples\n",
+      "distance %.3f/%.3f m, max heading error %.1f/%.1f deg (tractor/trailer); %zu samples; "
+      "largest steering command in the last 3 s %.2f deg\n",
       name, length_m, m.errors.tractor_straight.mean_m, m.errors.tractor_straight.max_m,
       m.errors.tractor_curved.mean_m, m.errors.tractor_curved.max_m,
       m.errors.trailer_straight.mean_m, m.errors.trailer_straight.max_m,
@@ -361,7 +370,7 @@ void drive_field_pattern_to_its_end(LockstepRig& rig, const char* name) {
           kDegRad,
       max_engaged(rig, [](const SampleTelemetry& t) { return t.trailer_heading_error_rad; }) /
           kDegRad,
-      rig.history.size());
+      rig.history.size(), last_command_rad / kDegRad);
   // The estimate never comes near the off-path limits (so the fault never trips on it).
   const SupervisorOptions limits;
   EXPECT_LT(max_engaged(rig,

@@ -88,10 +88,10 @@ struct SupervisorOptions {
   /// max_heading_error_rad (rad, in (0, pi]), for at least off_path_confirm_s (s, in [0, 10]).
   /// 1 m: a third of a 3 m pass spacing, so that the implement never reaches the neighbouring
   /// pass (at 1 m/s it moves at most 0.6 m more in the confirmation time and the last period),
-  /// and well above the wet-grass errors (a few cm, up to ~0.4 m on sharp turns). 45 deg:
-  /// above any heading error of wet-grass tracking on 4 m turns (docs/safety.md), below the
-  /// 90 deg of a body driving across the path. 0.5 s: a GNSS outlier moves the estimate for
-  /// a sample or two; five samples in a row are no outlier.
+  /// and well above the wet-grass errors (a few cm, up to 0.44 m on 4 m bulb turns). 45 deg:
+  /// more than twice the largest heading error of wet-grass tracking on those turns (20 deg,
+  /// docs/safety.md), half the 90 deg of a body driving across the path. 0.5 s: a GNSS outlier
+  /// moves the estimate for a sample or two; five samples in a row are no outlier.
   double max_cross_track_m = 1.0;
   double max_heading_error_rad = control::deg_to_rad(45.0);
   double off_path_confirm_s = 0.5;
