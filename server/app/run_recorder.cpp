@@ -117,6 +117,7 @@ db::EventRow RunRecorder::to_row(const runtime::RuntimeEvent& e, std::int64_t ru
       }
       break;
     case runtime::EventKind::kPathComplete: d["path"] = path_figures_json(e.figures); break;
+    case runtime::EventKind::kEstimatorRestarted: d["distance_m"] = e.distance_m; break;
     default: d["mode"] = runtime::to_string(e.to_mode); break;
   }
   r.detail_json = d.dump();

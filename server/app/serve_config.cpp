@@ -574,6 +574,8 @@ void visit_schema(V& v, C& c) {
     v.number("gnss_phase_s", l.gnss_phase_s, kNonNegative);
     v.number("phase_step_s", l.phase_step_s, kNonNegative);
     v.integer("estimator_warmup_samples", l.estimator_warmup_samples, IntRange{1, 1000});
+    v.number("estimator_restart_distance_m", l.estimator_restart_distance_m,
+             Range{0.5, 1000.0, true, false});
     v.integer("telemetry_capacity", l.telemetry_capacity, kQueueCapacity);
     v.integer("event_capacity", l.event_capacity, kQueueCapacity);
     v.integer("realtime_priority", l.realtime_priority, IntRange{0, 98});
@@ -613,6 +615,7 @@ void visit_schema(V& v, C& c) {
   v.section("simulation", [&] {
     v.text("scenario", c.scenario, &check_scenario);
     v.integer("seed", c.seed, IntRange{0});
+    v.flag("place_on_activated_path", c.place_on_activated_path);
   });
   v.section("http", [&] {
     auto& h = c.http;

@@ -80,6 +80,10 @@ struct ServeConfig {
   /// with another transport). scenario is one of control::scenario_names().
   std::string scenario = "wet-grass";
   std::uint64_t seed = 1;  ///< 0 .. 2^63-1 in the file (TOML integers are signed 64-bit).
+  /// simulation.place_on_activated_path: the embedded virtual vehicle is brought to the start of
+  /// every trajectory activated through the API (VirtualVehicle::relocate at 5 m), as a driver
+  /// would before engaging. false: it stays where it is (engaging then needs it on the path).
+  bool place_on_activated_path = true;
   /// http.listen: IPv4 HOST:PORT of the HTTP API (port 0 = ephemeral). Loopback by default:
   /// binding another address is an explicit choice (the API can engage the steering).
   std::string http_listen = "127.0.0.1:8080";

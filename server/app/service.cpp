@@ -50,8 +50,16 @@ class EmbeddedVehicle {
   void start() {
     vehicle::VehicleLoopOptions loop;
     loop.on_tick = [this](vehicle::VirtualVehicle& v, double /*now_s*/) {
-      const control::State& x = v.plant_state().x;
       std::lock_guard<std::mutex> lock(truth_mutex_);
+      if (pending_path_) {
+        v.relocate(std::move(pending_path_), v.options().start_s_m);
+        pending_path_.reset();
+        spdlog::info(
+            "embedded simulation: the virtual vehicle was brought to {:.1f} m of the "
+            "activated path",
+            v.options().start_s_m);
+      }
+      const control::State& x = v.plant_state().x;
       truth_ = TruePoses{x(control::kXt), x(control::kYt), x(control::kPsiT),
                          x(control::kXi), x(control::kYi), x(control::kPsiI)};
     };
@@ -70,14 +78,21 @@ class EmbeddedVehicle {
     std::lock_guard<std::mutex> lock(truth_mutex_);
     return truth_;
   }
+  /// Brings the vehicle to the start of `path` (VirtualVehicle::relocate at the configured
+  /// start arc length), at its next tick. Any thread.
+  void relocate(std::shared_ptr<const control::Path> path) {
+    std::lock_guard<std::mutex> lock(truth_mutex_);
+    pending_path_ = std::move(path);
+  }
 
  private:
   std::unique_ptr<vio::CanTransport> transport_;
   std::unique_ptr<vehicle::VirtualVehicle> vehicle_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  mutable std::mutex truth_mutex_;
+  mutable std::mutex truth_mutex_;  ///< Guards truth_ and pending_path_.
   std::optional<TruePoses> truth_;
+  std::shared_ptr<const control::Path> pending_path_;
 };
 
 http::ServerOptions server_options(const ServeConfig& c) {
@@ -231,6 +246,11 @@ Service::Service(const ServeConfig& config_in, const ServiceOptions& options)
   settings.store_file = db_file;
   ApiServices services{p.rt.get(),       p.hub.get(),     p.store.get(),
                        p.recorder.get(), p.metrics.get(), p.stream.get()};
+  if (embedded != nullptr && config.place_on_activated_path) {
+    services.on_path_followed = [embedded](const std::shared_ptr<const control::Path>& path) {
+      embedded->relocate(path);
+    };
+  }
   p.api = std::make_unique<Api>(settings, services, active, builtin);
   Api* api = p.api.get();
   p.server = std::make_unique<http::HttpServer>(

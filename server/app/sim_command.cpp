@@ -110,13 +110,11 @@ std::unique_ptr<ThreadPairRunner> make_agent_runner(const RunArgs& args) {
   return std::make_unique<ThreadPairRunner>();
 }
 
-/// A closed path ends with its laps; an open one at its end, where guidance hands the steering
-/// back (standby, no fault) or the tractor reaches it. Anything else is worth a warning.
+/// A closed path ends with its laps, an open one where guidance hands the steering back at its
+/// end. Anything else is worth a warning.
 bool ended_as_planned(const simulation::SimulationResult& r, const control::Path& path) {
-  if (path.closed()) return r.end == simulation::RunEnd::kLapsCompleted;
-  return r.end == simulation::RunEnd::kPathEnd ||
-         (r.end == simulation::RunEnd::kDisengaged &&
-          r.final_state == runtime::SupervisorState::kStandby && r.trip_faults == 0);
+  return r.end ==
+         (path.closed() ? simulation::RunEnd::kLapsCompleted : simulation::RunEnd::kPathComplete);
 }
 
 /// One simulation with the steady clock; progress and warnings on stderr. `runner` may be null.

@@ -76,6 +76,12 @@ void TelemetryLog::on_event(const runtime::RuntimeEvent& e) {
       spdlog::info("path complete: {}; guidance hands the steering back",
                    describe_path_end(e.figures));
       break;
+    case EventKind::kEstimatorRestarted:
+      spdlog::warn(
+          "estimator restarted: a GNSS fix was {:.1f} m from the estimate while not steering "
+          "(the vehicle was moved?); guidance may engage after the warm-up",
+          e.distance_m);
+      break;
   }
 }
 

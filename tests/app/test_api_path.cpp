@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "api_fixture.hpp"
+#include "hitch/control/path/headland_pattern.hpp"
+#include "hitch/trajectory/export.hpp"
 
 namespace hitch::app::api_test {
 namespace {
@@ -27,7 +29,8 @@ int column(const json& samples, std::string_view name) {
 }
 
 TEST(ApiPath, EngagingFarFromTheActivatedPathIsRefusedWithTheFigures) {
-  LiveService svc;
+  // The embedded vehicle stays where it is when a path is activated.
+  LiveService svc([](ServeConfig& c) { c.place_on_activated_path = false; });
   ASSERT_TRUE(svc.wait_engaged()) << svc.status().dump();
   // The figure-8 is closed: it has no end, so no remaining and no time to go.
   const json eight = svc.status()["progress"];
@@ -173,6 +176,59 @@ TEST(ApiPath, AnOpenPathShowsItsProgressAndEndsTheRunCompleted) {
   const std::string message = body_json(r)["error"]["message"];
   EXPECT_NE(message.find("activate a path, or drive back onto this one"), std::string::npos)
       << message;
+}
+
+
+TEST(ApiPath, AFieldPatternUploadedAsGeoJsonIsDrivenToItsEnd) {
+  // A field engineer's day in the embedded simulation: upload a pattern as GeoJSON (two 15 m
+  // passes 3 m apart joined by a bulb turn of 4 m), activate it (the virtual vehicle is brought
+  // to its start), engage once the estimator has found the vehicle there, and let it drive to
+  // the end: the run ends completed, with no fault, on the line.
+  LiveService svc;
+  ASSERT_TRUE(svc.wait_engaged()) << svc.status().dump();
+  ASSERT_NO_FATAL_FAILURE(svc.ensure_standby());
+  control::HeadlandPatternOptions pattern;
+  pattern.passes = 2;
+  pattern.pass_length_m = 15.0;
+  const control::Path path = control::make_headland_pattern(pattern);
+  const std::string geojson = trajectory::export_geojson(
+      trajectory::sample_path(path, 0.5), false, "two passes", svc.config().runtime.field_origin);
+  Reply r = svc.post("/api/v1/trajectories", geojson, "application/geo+json");
+  ASSERT_EQ(r.status, 201) << r.body;
+  const std::string id = body_json(r)["trajectory"]["id"];
+  r = svc.post("/api/v1/trajectories/" + id + "/activate");
+  ASSERT_EQ(r.status, 200) << r.body;
+
+  // The estimator restarts on the vehicle's new position and warms up (~1.2 s): engage.
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  do {
+    r = svc.post("/api/v1/engage");
+    if (r.status == 200) break;
+    EXPECT_EQ(r.status, 409) << r.body;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  } while (Clock::now() < deadline);
+  ASSERT_EQ(r.status, 200) << r.body << svc.status().dump();
+  ASSERT_TRUE(svc.wait_until([](const json& s) { return s["run"].is_object(); }));
+  const std::int64_t run_id = svc.status()["run"]["id"];
+
+  // About 50 m at 0.9 m/s; then the hand-back.
+  ASSERT_TRUE(svc.wait_until([](const json& s) { return s["run"].is_null(); },
+                             std::chrono::seconds(120)))
+      << svc.status().dump();
+  const json done = svc.status();
+  EXPECT_EQ(done["supervisor"]["state"], "standby");
+  EXPECT_EQ(done["supervisor"]["path_complete"], true);
+  EXPECT_EQ(done["supervisor"]["trip_faults"], json::array());
+  ASSERT_TRUE(poll_until(
+      [&] { return svc.get_json("/api/v1/runs/" + std::to_string(run_id))["state"] == "ended"; }));
+  const json run = svc.get_json("/api/v1/runs/" + std::to_string(run_id));
+  EXPECT_EQ(run["outcome"], "completed") << run.dump();
+  const json summary = svc.get_json("/api/v1/runs/" + std::to_string(run_id) + "/summary");
+  const json& trailer = summary["errors_m"]["trailer"];
+  EXPECT_LT(trailer["straight"]["mean"].get<double>(), 0.03) << summary.dump();
+  EXPECT_LT(trailer["curved"]["mean"].get<double>(), 0.06) << summary.dump();
+  EXPECT_LT(trailer["curved"]["max"].get<double>(), 0.20) << summary.dump();
+  EXPECT_GT(summary["samples"].get<int>(), 400);
 }
 
 }  // namespace

@@ -408,12 +408,9 @@ TEST_F(CliTest, SimFollowsAnOpenCsvTrajectoryFromItsStart) {
   EXPECT_FALSE(sim.at("path").at("closed").get<bool>());
   EXPECT_DOUBLE_EQ(sim.at("start_s_m").get<double>(), 3.0);
   EXPECT_GE(sim.at("engaged_at_sample").get<int>(), 0);
-  // Driven to its end: 37 m from s = 3 m. There guidance hands the steering back, or the
-  // tractor passes the end point.
+  // Driven to its end: 37 m from s = 3 m, where guidance hands the steering back.
   EXPECT_NEAR(sim.at("progress_m").get<double>(), 37.0, 0.5);
-  const std::string ended = sim.at("ended").get<std::string>();
-  EXPECT_TRUE(ended == "path_end" || (ended == "disengaged" && sim.at("state") == "standby"))
-      << sim;
+  EXPECT_EQ(sim.at("ended").get<std::string>(), "path_complete") << sim;
   EXPECT_EQ(o.err.find("warning"), std::string::npos) << o.err;
   EXPECT_GT(s.at("samples").get<int>(), 300);
   EXPECT_LT(s.at("errors_m").at("tractor").at("straight").at("max").get<double>(), 0.1);

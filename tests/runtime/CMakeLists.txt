@@ -5,7 +5,7 @@ hitch_add_test(test_control_loop test_control_loop.cpp)
 target_link_libraries(test_control_loop PRIVATE hitch::runtime hitch::vehicle hitch::simulation)
 
 hitch_add_test(test_open_path test_open_path.cpp)
-target_link_libraries(test_open_path PRIVATE hitch::runtime hitch::vehicle)
+target_link_libraries(test_open_path PRIVATE hitch::runtime hitch::vehicle hitch::simulation)
 
 # Real time between two processes for ~3 minutes: alone (RUN_SERIAL), see the file comment.
 add_executable(test_udp_lap test_udp_lap.cpp)

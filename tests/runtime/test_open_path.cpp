@@ -12,7 +12,9 @@
 #include <memory>
 
 #include "hitch/control/path/figure_eight.hpp"
+#include "hitch/control/path/headland_pattern.hpp"
 #include "hitch/vio/j1939.hpp"
+#include "hitch/vio/position.hpp"
 #include "hitch/vio/proprietary.hpp"
 #include "runtime/lockstep_rig.hpp"
 #include "support/count_allocations.hpp"
@@ -522,6 +524,90 @@ TEST(OpenPath, RunSampleDoesNotAllocateFromAcquisitionToTheEndOfThePath) {
   EXPECT_NE(last_event(near, EventKind::kPathComplete), nullptr);
   EXPECT_EQ(near.events.back().refusal, Refusal::kPathComplete);
   EXPECT_GT(refusals, 300);
+}
+
+TEST(OpenPath, AVehicleMovedWhileNotSteeringRestartsTheEstimatorAndEngagesAfterItsWarmUp) {
+  // The driver brings the vehicle to the start of another field's pattern (50 m away) while
+  // guidance is disengaged and the loop follows that pattern.
+  const std::shared_ptr<const control::Path> here = line({0.0, 0.0}, {60.0, 0.0});
+  control::HeadlandPatternOptions pattern;
+  pattern.passes = 2;
+  pattern.start = control::Pose2{0.0, 50.0, 0.0};
+  const std::shared_ptr<const control::Path> there = share(control::make_headland_pattern(pattern));
+  LockstepRig rig = make_rig(here, true);
+  ASSERT_TRUE(rig.run_until(engaged, 50));
+  rig.context.request = Request::kDisengage;
+  ASSERT_TRUE(rig.run_until(standby, 5));
+  std::unique_ptr<PathSwitch> sw = rig.loop.make_path_switch(there);
+  rig.context.path_switch = sw.get();
+  rig.step();
+  rig.context.path_switch = nullptr;
+  ASSERT_TRUE(sw->applied);
+  // Not on the new path: engaging is refused (the vehicle is still where it was).
+  rig.context.request = Request::kEngage;
+  rig.step();
+  EXPECT_FALSE(engaged(rig.telemetry));
+  const std::size_t before_move = rig.events.size();
+  rig.vehicle.relocate(there, 5.0);
+
+  // The next fixes are far from the estimate: the estimator starts again on them.
+  ASSERT_TRUE(rig.run_until(
+      [&](const SampleTelemetry&) {
+        return last_event(rig, EventKind::kEstimatorRestarted) != nullptr &&
+               rig.events.size() > before_move;
+      },
+      3));
+  const RuntimeEvent* restart = last_event(rig, EventKind::kEstimatorRestarted);
+  EXPECT_GT(restart->distance_m, 30.0);
+  // During the warm-up an engage request is refused as initialising ...
+  rig.context.request = Request::kEngage;
+  EXPECT_EQ(rig.step().refusal, Refusal::kInitialising);
+  // ... and after it accepted: the estimate is where the vehicle is, on the new path.
+  for (int i = 0; i < 15; ++i) rig.step();
+  rig.context.request = Request::kEngage;
+  const Refusal refusal = rig.step().refusal;
+  ASSERT_TRUE(engaged(rig.telemetry)) << "refusal " << to_string(refusal);
+  const control::State& x = rig.vehicle.plant_state().x;
+  EXPECT_LT(std::hypot(rig.telemetry.estimate(control::kXt) - x(control::kXt),
+                       rig.telemetry.estimate(control::kYt) - x(control::kYt)),
+            0.1);
+  for (int i = 0; i < 100; ++i) rig.step();
+  EXPECT_TRUE(engaged(rig.telemetry));
+  EXPECT_LT(rig.telemetry.tractor_error_m, 0.1);
+}
+
+TEST(OpenPath, AJumpOfTheFixesWhileEngagedIsTheSupervisorsBusinessNotARestart) {
+  LockstepRig rig = make_rig(line({0.0, 0.0}, {60.0, 0.0}), true);
+  ASSERT_TRUE(rig.run_until(engaged, 50));
+  for (int i = 0; i < 10; ++i) rig.step();
+  // Every GNSS fix from now on 5 m north of the truth.
+  rig.filter = [](Direction d, vio::CanFrame& f, double) {
+    if (d != Direction::kToController ||
+        vio::decode_id(f.id).pgn != vio::pgn::kPositionRapidUpdate) {
+      return true;
+    }
+    const auto p = vio::decode_position_rapid_update(f);
+    if (!p.ok()) return true;
+    vio::PositionRapidUpdate moved = p.message;
+    moved.latitude_deg += 5.0 / 111320.0;
+    const auto e = vio::encode(moved, p.id.source_address);
+    if (e.ok()) {
+      const std::int64_t t = f.timestamp_ns;
+      f = e.frame;
+      f.timestamp_ns = t;
+    }
+    return true;
+  };
+  // Engaged, the estimate follows the fixes off the path, and the off-path fault trips after
+  // its confirmation time; the estimator was not restarted while steering.
+  ASSERT_TRUE(rig.run_until(
+      [](const SampleTelemetry& t) { return t.state == SupervisorState::kSafeState; }, 20));
+  EXPECT_EQ(rig.telemetry.trip_faults, fault::kOffPath);
+  const std::uint64_t tripped_at = rig.telemetry.index;
+  for (int i = 0; i < 5; ++i) rig.step();
+  for (const RuntimeEvent& e : rig.events) {
+    if (e.kind == EventKind::kEstimatorRestarted) EXPECT_GE(e.sample_index, tripped_at);
+  }
 }
 
 }  // namespace

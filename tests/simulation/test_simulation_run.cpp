@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -99,17 +100,59 @@ TEST(SimulationRun, SameSeedGivesTheSameRunToTheLastDigit) {
   EXPECT_TRUE(differs);
 }
 
+/// The real solver, except that prepare() fails on the samples `fails(k)` picks (k counts the
+/// prepare() calls of this agent), as a solver whose iterations ran out.
+class FailingSolver final : public control::OcpSolver {
+ public:
+  FailingSolver(std::unique_ptr<control::OcpSolver> inner, std::function<bool(int)> fails)
+      : inner_(std::move(inner)), fails_(std::move(fails)) {}
+  control::SolveResult solve(const control::OcpData& d, control::OcpSolution& s) noexcept override {
+    return inner_->solve(d, s);
+  }
+  control::SolveResult prepare(const control::OcpData& d,
+                               const control::OcpSolution& s) noexcept override {
+    if (fails_(calls_++)) {
+      control::SolveResult r;
+      r.status = control::SolveStatus::kMaxIterations;
+      return r;
+    }
+    return inner_->prepare(d, s);
+  }
+  control::SolveResult feedback(const control::OcpData& d,
+                                control::OcpSolution& s) noexcept override {
+    return inner_->feedback(d, s);
+  }
+  std::string_view name() const noexcept override { return "failing"; }
+  bool splits_phases() const noexcept override { return inner_->splits_phases(); }
+  bool concurrent() const noexcept override { return inner_->concurrent(); }
+
+ private:
+  std::unique_ptr<control::OcpSolver> inner_;
+  std::function<bool(int)> fails_;
+  int calls_ = 0;
+};
+
+runtime::LoopHooks failing_solvers(std::function<bool(int)> fails) {
+  runtime::LoopHooks hooks;
+  hooks.wrap_solvers = [fails](control::SolverFactory real) -> control::SolverFactory {
+    return [real, fails](const control::OcpDefinition& def) -> std::unique_ptr<control::OcpSolver> {
+      return std::make_unique<FailingSolver>(real(def), fails);
+    };
+  };
+  return hooks;
+}
+
 TEST(SimulationRun, ForcedSolverFailuresAreCountedAndBeyondTheLimitTheSupervisorStops) {
   SimulationOptions o = short_wet_grass(3);
   o.runtime.initial_mode = runtime::Mode::kCentralized;
-  o.runtime.controller.solver = control::SolverKind::kIpopt;
-  o.runtime.controller.ipopt.max_iterations = 8;    // too few for some samples
-  o.runtime.supervisor.max_fallback_samples = 100;  // the shifted plans carry the loop on
+  // One sample in seven fails: the shifted plan carries the loop on (fewer than the limit of
+  // three in a row).
   Recorder rec;
-  const SimulationResult r = run_simulation(o, nullptr, &rec);
+  const SimulationResult r =
+      run_simulation(o, nullptr, &rec, nullptr, failing_solvers([](int k) { return k % 7 == 3; }));
   const control::RunMetrics& m = r.summary.metrics;
   EXPECT_EQ(r.end, RunEnd::kLapsCompleted) << describe_end(r);
-  EXPECT_GT(m.solver_failures, 0);
+  EXPECT_GT(m.solver_failures, 20);
   EXPECT_EQ(m.fallback_commands, m.solver_failures);
   EXPECT_EQ(m.bound_violations, 0);
   int max_iteration_reports = 0;
@@ -120,9 +163,10 @@ TEST(SimulationRun, ForcedSolverFailuresAreCountedAndBeyondTheLimitTheSupervisor
   }
   EXPECT_EQ(max_iteration_reports, m.solver_failures);
 
-  // With the default limit (3 samples in a row) the supervisor stops steering: the run ends.
-  o.runtime.supervisor.max_fallback_samples = runtime::SupervisorOptions{}.max_fallback_samples;
-  const SimulationResult stopped = run_simulation(o, nullptr);
+  // Four failing samples in a row, beyond the limit of three: the supervisor stops steering
+  // and the run ends.
+  const SimulationResult stopped = run_simulation(
+      o, nullptr, nullptr, nullptr, failing_solvers([](int k) { return k >= 60 && k < 64; }));
   EXPECT_EQ(stopped.end, RunEnd::kDisengaged);
   EXPECT_EQ(stopped.final_state, SupervisorState::kSafeState);
   EXPECT_EQ(stopped.trip_faults, runtime::fault::kSolverFailure);
@@ -202,12 +246,10 @@ TEST(SimulationRun, AnOpenPathIsFollowedFromItsStartToItsEnd) {
                                                      .build(false));
   o.vehicle.start_s_m = 3.0;
   const SimulationResult r = run_simulation(o, nullptr);
-  // At the end guidance hands the steering back (standby), or the tractor passes the end
-  // point while still engaged; nothing else.
-  EXPECT_TRUE(r.end == RunEnd::kPathEnd ||
-              (r.end == RunEnd::kDisengaged && r.final_state == SupervisorState::kStandby &&
-               r.trip_faults == 0))
-      << describe_end(r);
+  // At the end guidance hands the steering back: standby, no fault, the path_complete event.
+  EXPECT_EQ(r.end, RunEnd::kPathComplete) << describe_end(r);
+  EXPECT_EQ(r.final_state, SupervisorState::kStandby);
+  EXPECT_EQ(r.trip_faults, 0u);
   ASSERT_TRUE(r.engaged());
   EXPECT_NEAR(r.progress_m, o.path->length_m() - 3.0, 0.5);
   const control::TrackingErrors& e = r.summary.metrics.errors;

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,6 +63,10 @@ struct ApiServices {
   RunRecorder* recorder = nullptr;
   ServiceMetrics* metrics = nullptr;
   const http::StreamHub* stream = nullptr;
+  /// Called on the request's thread after the runtime took a newly activated path (may be
+  /// empty). The embedded simulation uses it to bring its virtual vehicle to the path's start,
+  /// as a driver would before engaging; a real vehicle is driven there by its operator.
+  std::function<void(const std::shared_ptr<const control::Path>&)> on_path_followed;
 };
 
 /// One route of the table (for the OpenAPI coverage test and the docs).

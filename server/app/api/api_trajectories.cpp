@@ -93,6 +93,7 @@ http::Response follow(State& s, ActiveTrajectory next, nlohmann::json trajectory
                       const std::function<void(db::Store&)>& remember) {
   const runtime::RequestResult result = s.services.runtime->request_path(next.path);
   if (!result.accepted) return refused(result, "trajectory activation");
+  if (s.services.on_path_followed) s.services.on_path_followed(next.path);
   s.services.recorder->set_trajectory_id(next.id);
   const auto remembered = with_store(s, [&](db::Store& store) {
     remember(store);

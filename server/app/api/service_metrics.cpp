@@ -15,7 +15,7 @@ namespace hitch::app {
 namespace detail {
 static_assert(static_cast<std::size_t>(runtime::Mode::kDistributed) + 1 == kModes);
 static_assert(static_cast<std::size_t>(runtime::SupervisorState::kSafeState) + 1 == kStates);
-static_assert(static_cast<std::size_t>(runtime::EventKind::kPathComplete) + 1 == kEventKinds);
+static_assert(static_cast<std::size_t>(runtime::EventKind::kEstimatorRestarted) + 1 == kEventKinds);
 static_assert(static_cast<std::size_t>(control::SolveStatus::kNotRun) + 1 == kStatuses);
 static_assert(static_cast<std::size_t>(control::AgentId::kDistributedTrailer) + 1 == kAgents);
 static_assert(std::is_trivially_copyable_v<MetricsState>);

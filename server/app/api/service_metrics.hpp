@@ -46,7 +46,7 @@ namespace detail {
 inline constexpr std::size_t kBuckets = kHistogramBoundsS.size() + 1;  ///< With the overflow.
 inline constexpr std::size_t kModes = 4;                               ///< runtime::Mode.
 inline constexpr std::size_t kStates = 4;       ///< runtime::SupervisorState.
-inline constexpr std::size_t kEventKinds = 10;  ///< runtime::EventKind.
+inline constexpr std::size_t kEventKinds = 11;  ///< runtime::EventKind.
 inline constexpr std::size_t kStatuses = 7;     ///< control::SolveStatus.
 inline constexpr std::size_t kAgents = control::kAgentCount;
 inline constexpr std::size_t kFaults = runtime::fault::kCount;

@@ -161,6 +161,22 @@ void ControlLoop::estimate(const SampleContext& c, SampleTelemetry& t) noexcept 
   const LinkMeasurements& m = link_.measurements();
   const bool have_tractor = m.tractor_gnss.received_ns != 0;
   const bool have_trailer = m.trailer_gnss.received_ns != 0;
+  if (estimator_started_ && supervisor_.state() != SupervisorState::kEngaged &&
+      m.tractor_gnss.received_ns > last_tractor_fix_ns_ &&
+      m.trailer_gnss.received_ns > last_trailer_fix_ns_) {
+    // Not steering, and the fixes are far from where the estimate says the bodies are: the
+    // vehicle was moved. Start again on the fixes below, and warm up again before engaging.
+    const control::State& x = estimator_.estimate().state;
+    const double jump_m = std::max(std::hypot(m.tractor_gnss.east_m - x(control::kXt),
+                                              m.tractor_gnss.north_m - x(control::kYt)),
+                                   std::hypot(m.trailer_gnss.east_m - x(control::kXi),
+                                              m.trailer_gnss.north_m - x(control::kYi)));
+    if (!(jump_m <= options_.loop.estimator_restart_distance_m)) {
+      estimator_started_ = false;
+      warmup_samples_ = 0;
+      restart_distance_m_ = jump_m;
+    }
+  }
   if (!estimator_started_) {
     if (!have_tractor || !have_trailer) return;
     // Yaw is not observable from one fix: start aligned with the line trailer -> tractor (a
@@ -230,6 +246,11 @@ const SampleResult& ControlLoop::run_sample(const SampleContext& c, SampleTeleme
   if (c.requested_mode) switch_mode(*c.requested_mode, r, c);
 
   estimate(c, t);
+  if (restart_distance_m_ > 0.0) {
+    add_event(r, c, EventKind::kEstimatorRestarted);
+    r.events[static_cast<std::size_t>(r.event_count - 1)].distance_m = restart_distance_m_;
+    restart_distance_m_ = 0.0;
+  }
   const control::MheEstimate& e = estimator_.estimate();
   control::Controller* controller = active();
   bool solved = false;
@@ -442,6 +463,7 @@ std::string_view to_string(EventKind kind) noexcept {
     case EventKind::kWatchdogTripped: return "watchdog_tripped";
     case EventKind::kStopped: return "stopped";
     case EventKind::kPathComplete: return "path_complete";
+    case EventKind::kEstimatorRestarted: return "estimator_restarted";
   }
   return "unknown";
 }

@@ -71,6 +71,9 @@ void LoopOptions::validate() const {
           "loop.phase_step_s must be in [0, loop.period_s / 10]");
   require(estimator_warmup_samples >= 1 && estimator_warmup_samples <= 1000,
           "loop.estimator_warmup_samples must be in [1, 1000]");
+  require(std::isfinite(estimator_restart_distance_m) && estimator_restart_distance_m > 0.5 &&
+              estimator_restart_distance_m <= 1000.0,
+          "loop.estimator_restart_distance_m must be finite and in (0.5, 1000]");
   require(telemetry_capacity >= 16 && telemetry_capacity <= (1u << 20),
           "loop.telemetry_capacity must be in [16, 1048576]");
   require(realtime_priority >= 0 && realtime_priority <= 98,

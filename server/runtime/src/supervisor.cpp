@@ -66,6 +66,8 @@ bool stale(double age_s, double limit_s) noexcept { return !(age_s <= limit_s); 
 Refusal engage_refusal(const SupervisorInput& in, std::uint32_t blocking_faults) noexcept {
   if (in.mode == Mode::kOff) return Refusal::kModeOff;
   if (blocking_faults != 0) return Refusal::kFaultActive;
+  // The estimator started again (the vehicle was moved) and is still warming up.
+  if (!in.estimator_warmed_up) return Refusal::kInitialising;
   if (in.at_path_end) return Refusal::kPathComplete;
   return in.on_path ? Refusal::kNone : Refusal::kNotOnPath;
 }

@@ -47,17 +47,24 @@ control::EstimatorSample estimator_sample(const runtime::SampleTelemetry& t,
   return s;
 }
 
-/// The tractor's TRUE rear-axle centre is beyond the end point of the open path: its foot is
-/// the end point and it lies ahead of it along the end's tangent.
-bool past_end(const vehicle::VirtualVehicle& vehicle) noexcept {
+/// How far the tractor's TRUE rear-axle centre is beyond the end point of the open path, along
+/// the end's tangent, m; 0 while its foot is not the end point (and on a closed path).
+double past_end_m(const vehicle::VirtualVehicle& vehicle) noexcept {
   const control::Path& path = vehicle.path();
   const control::PathProjection& foot = vehicle.tractor_truth();
-  if (path.closed() || foot.s_m < path.length_m() - 1e-9) return false;
+  if (path.closed() || foot.s_m < path.length_m() - 1e-9) return 0.0;
   const control::State& x = vehicle.plant_state().x;
   const control::PathPoint end = path.at(path.length_m());
-  return (x(control::kXt) - end.x_m) * std::cos(end.tangent_rad) +
-             (x(control::kYt) - end.y_m) * std::sin(end.tangent_rad) >
-         0.0;
+  return std::max(0.0, (x(control::kXt) - end.x_m) * std::cos(end.tangent_rad) +
+                           (x(control::kYt) - end.y_m) * std::sin(end.tangent_rad));
+}
+
+/// True when one of the sample's events is `kind`.
+bool has_event(const runtime::SampleResult& r, runtime::EventKind kind) noexcept {
+  for (int i = 0; i < r.event_count; ++i) {
+    if (r.events[static_cast<std::size_t>(i)].kind == kind) return true;
+  }
+  return false;
 }
 
 std::string fault_list(std::uint32_t faults) {
@@ -82,6 +89,7 @@ std::string fixed(double value, int decimals) {
 std::string_view to_string(RunEnd end) noexcept {
   switch (end) {
     case RunEnd::kLapsCompleted: return "laps_completed";
+    case RunEnd::kPathComplete: return "path_complete";
     case RunEnd::kDisengaged: return "disengaged";
     case RunEnd::kPathEnd: return "path_end";
     case RunEnd::kSampleCap: return "sample_cap";
@@ -119,19 +127,21 @@ SimulationResult run_simulation(const SimulationOptions& options, const control:
     result.final_state = t.state;
     result.final_faults = t.faults;
     result.trip_faults = t.trip_faults;
+    const double past_end = past_end_m(sim.vehicle());
     if (t.state == runtime::SupervisorState::kEngaged) {
       if (!result.engaged()) result.engaged_at_sample = k;
-      metrics.add(metrics_sample(t, truth));
+      if (past_end <= 0.0) metrics.add(metrics_sample(t, truth));
       estimator.add(estimator_sample(t, truth));
     } else if (result.engaged()) {
-      result.end = RunEnd::kDisengaged;
+      result.end = has_event(r, runtime::EventKind::kPathComplete) ? RunEnd::kPathComplete
+                                                                   : RunEnd::kDisengaged;
       break;
     }
     if (path.closed() && truth.progress_m >= distance_m - 1e-9) {
       result.end = RunEnd::kLapsCompleted;
       break;
     }
-    if (past_end(sim.vehicle())) {
+    if (past_end > kRunawayPastEndM) {
       result.end = RunEnd::kPathEnd;
       break;
     }
@@ -158,8 +168,12 @@ std::string describe_end(const SimulationResult& r) {
     case RunEnd::kLapsCompleted:
       return "laps completed: " + fixed(r.laps, 2) + " lap(s), " + fixed(r.progress_m, 1) + " m, " +
              engaged;
+    case RunEnd::kPathComplete:
+      return "path complete: guidance handed back at the end of the path, " +
+             fixed(r.progress_m, 1) + " m, " + engaged;
     case RunEnd::kPathEnd:
-      return "the tractor reached the end of the open path with guidance still engaged: " +
+      return "the tractor ran more than " + fixed(kRunawayPastEndM, 1) +
+             " m past the end of the open path with guidance still engaged: " +
              fixed(r.progress_m, 1) + " m, " + engaged;
     case RunEnd::kSampleCap: {
       std::string out = "sample cap of " + std::to_string(r.samples) + " reached ";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <new>
+#include <stdexcept>
 
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/vio/guidance.hpp"
@@ -35,17 +36,33 @@ VirtualVehicle::VirtualVehicle(const VirtualVehicleOptions& options)
                                        options_.scenario.trailer_actuator.max_angle_rad},
                kExpectedSamples),
       speed_mps_(options_.scenario.speed_mps) {
-  // Start aligned with the path, the trailer straight behind it.
-  const control::PathPoint start = path_->at(options_.start_s_m);
+  place_at(options_.start_s_m);
+  steer_error_rad_ = {options_.scenario.tractor_steer_bias_rad,
+                      options_.scenario.trailer_steer_bias_rad};
+}
+
+void VirtualVehicle::place_at(double start_s_m) noexcept {
+  // Aligned with the path, the trailer straight behind it.
+  const control::PathPoint start = path_->at(start_s_m);
   const control::VehicleGeometry& g = options_.scenario.geometry;
   const double behind_m = g.hitch_offset_m + g.trailer_drawbar_m;
   plant_.reset(control::Pose2{start.x_m, start.y_m, start.tangent_rad}, start.tangent_rad);
   plant_.set_speed_mps(speed_mps_);
-  tractor_truth_.s_hint_m = start.s_m;
-  trailer_truth_.s_hint_m = path_->wrap_s(start.s_m - behind_m);
+  tractor_truth_ = TruthTrack{start.s_m, {}};
+  trailer_truth_ = TruthTrack{path_->wrap_s(start.s_m - behind_m), {}};
   project_truth();
-  steer_error_rad_ = {options_.scenario.tractor_steer_bias_rad,
-                      options_.scenario.trailer_steer_bias_rad};
+}
+
+void VirtualVehicle::relocate(std::shared_ptr<const control::Path> path, double start_s_m) {
+  if (!path) throw std::invalid_argument("virtual vehicle: relocate to a null path");
+  if (!std::isfinite(start_s_m)) {
+    throw std::invalid_argument("virtual vehicle: relocate start_s_m must be finite");
+  }
+  path_ = std::move(path);
+  steering_ = VehicleSteering{};  // the driver straightens the wheels and drives on
+  stopped_at_end_ = false;
+  place_at(start_s_m);
+  progress_m_ = 0.0;  // the placement itself is no progress
 }
 
 double VirtualVehicle::time_s() const noexcept {

@@ -133,6 +133,8 @@ class ControlLoop {
   std::uint64_t index_ = 0;
   bool estimator_started_ = false;
   int warmup_samples_ = 0;
+  /// > 0: estimate() restarted the estimator on fixes this far away (m), for this sample's event.
+  double restart_distance_m_ = 0.0;
   bool estimator_ok_ = true;
   std::int64_t last_tractor_fix_ns_ = 0;
   std::int64_t last_trailer_fix_ns_ = 0;

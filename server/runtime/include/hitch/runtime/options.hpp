@@ -56,6 +56,13 @@ struct LoopOptions {
   /// Samples the estimator runs on live measurements before guidance may engage (its window
   /// fills and the yaw estimates converge). >= 1.
   int estimator_warmup_samples = 12;
+  /// While not steering, a new GNSS fix farther than this from the estimate starts the
+  /// estimator again on the fixes (a vehicle moved between runs, or brought to another field,
+  /// is then found where it is instead of being explained by its old window); guidance may
+  /// engage again after the warm-up. Not while engaged: there a jump is the supervisor's
+  /// business. m; finite, in (0.5, 1000]. The default is 20 samples of driving at 1 m/s and
+  /// 50 times the GNSS noise.
+  double estimator_restart_distance_m = 2.0;
   /// Capacity of the bounded telemetry queue (samples) and of the event queue. A consumer that
   /// lags loses the newest records and the loss is counted. >= 16.
   std::size_t telemetry_capacity = 4096;

@@ -103,6 +103,10 @@ enum class EventKind : std::uint8_t {
   /// The tractor reached the end of an open path: guidance hands the steering back (the
   /// state change to standby follows in the same sample); `figures` are the tractor's.
   kPathComplete,
+  /// Not steering, a new GNSS fix was more than loop.estimator_restart_distance_m from the
+  /// estimate (the vehicle was moved, or the receiver jumped): the estimator started again on
+  /// the fixes and warms up before guidance may engage; `distance_m` says how far.
+  kEstimatorRestarted,
 };
 [[nodiscard]] std::string_view to_string(EventKind kind) noexcept;
 
@@ -121,6 +125,8 @@ struct RuntimeEvent {
   PathFigures figures;
   /// kStateChanged: the engagement ended at the end of the path (kEngaged -> kStandby).
   bool path_complete = false;
+  /// kEstimatorRestarted: the larger distance of the two new fixes from the estimate, m.
+  double distance_m = 0.0;
 };
 static_assert(std::is_trivially_copyable_v<RuntimeEvent>);
 

@@ -7,16 +7,19 @@
 /// (the estimator starts from the first GNSS fixes, aligned with the line trailer -> tractor,
 /// and warms up for loop.estimator_warmup_samples samples), then drives until one of:
 /// - laps completed: on a closed path, the vehicle's TRUE progress reached laps * length;
-/// - disengaged: the supervisor left kEngaged after having engaged, whatever the reason (a
-///   fault and the safe state, guidance handing the steering back at the end of an open path,
-///   ...): state, faults and events say why;
-/// - path end: on an open path, the tractor's TRUE rear-axle centre passed the path's end point
-///   while guidance was still engaged (beyond it the error would be the distance to that
-///   point, not a tracking error);
+/// - path complete: on an open path, guidance handed the steering back at its end (the loop's
+///   path_complete event; the normal end of a field job);
+/// - disengaged: the supervisor left kEngaged after having engaged for any other reason (a
+///   fault and the safe state, ...): state, faults and events say why;
+/// - path end: on an open path, the tractor's TRUE rear-axle centre ran more than
+///   kRunawayPastEndM past the path's end point while guidance was still engaged (guidance failed
+///   to hand back; beyond the end the error is the distance to that point, not a tracking error);
 /// - sample cap: sample_cap(options) samples ran (also when guidance never engaged).
 ///
 /// Table I comes from the vehicle's TRUE errors, Table II from the loop's agent reports, the
-/// estimator statistics from its estimate against the truth, all over the engaged samples.
+/// estimator statistics from its estimate against the truth, all over the engaged samples; on an
+/// open path without the samples whose tractor is past the end point (their "error" is the
+/// distance along the path to it, up to the hand-back tolerance).
 
 #include <cstdint>
 #include <string>
@@ -39,8 +42,14 @@ class SampleObserver {
 };
 
 /// How a run ended (see the file comment).
-enum class RunEnd : std::uint8_t { kLapsCompleted, kDisengaged, kPathEnd, kSampleCap };
-/// "laps_completed", "disengaged", "path_end", "sample_cap".
+enum class RunEnd : std::uint8_t {
+  kLapsCompleted,
+  kPathComplete,
+  kDisengaged,
+  kPathEnd,
+  kSampleCap
+};
+/// "laps_completed", "path_complete", "disengaged", "path_end", "sample_cap".
 [[nodiscard]] std::string_view to_string(RunEnd end) noexcept;
 
 struct SimulationResult {
@@ -64,6 +73,10 @@ struct SimulationResult {
   std::uint64_t frames_to_vehicle = 0;
   [[nodiscard]] bool engaged() const noexcept { return engaged_at_sample >= 0; }
 };
+
+/// How far the tractor may run past the end of an open path while still engaged before the run
+/// is stopped as a failure to hand back (RunEnd::kPathEnd), m.
+inline constexpr double kRunawayPastEndM = 1.0;
 
 /// Runs one simulation. Validates `options` (std::invalid_argument naming the field; also when
 /// runtime.initial_mode is off: nothing would steer). `clock` times the solvers (null: all

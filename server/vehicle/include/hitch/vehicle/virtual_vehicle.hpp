@@ -114,6 +114,16 @@ class VirtualVehicle {
   /// failed is ever returned. No allocation except the metrics' amortised growth, no I/O.
   std::size_t poll_frames(double now_s, std::span<vio::CanFrame> out) noexcept;
 
+  /// The simulation's driver brings the vehicle to another path (e.g. one just activated in the
+  /// guidance system): the tractor is placed at `start_s_m` (m, clamped onto the path) aligned
+  /// with it, the trailer straight behind, both steering angles at 0; the true errors and
+  /// progress are measured against `path` from here on (progress restarts at 0), and the driver
+  /// drives straight on at the scenario speed until guidance steers again (a stop at the end
+  /// of the previous path is cleared). Time, counters, the controller link and the metrics so
+  /// far are kept. Allocates nothing but the shared path. Throws std::invalid_argument for a null
+  /// path or a non-finite start_s_m (nothing changes then).
+  void relocate(std::shared_ptr<const control::Path> path, double start_s_m);
+
   /// The operator's lockout switch. Callable from any thread and from a signal handler's flag
   /// consumer; takes effect at the next on_frame()/advance().
   void set_operator_lockout(bool active) noexcept {
@@ -185,6 +195,9 @@ class VirtualVehicle {
   void hold_trailer(vio::TrailerSteerMode reported) noexcept;
   void apply_safety(double tick_end_s) noexcept;
   void project_truth() noexcept;
+  /// Places the plant at `start_s_m` of path_ (aligned, trailer behind) and the truth tracks
+  /// there.
+  void place_at(double start_s_m) noexcept;
   [[nodiscard]] bool due(std::int64_t index, double period_s, double now_s) const noexcept;
   [[nodiscard]] static std::int64_t next_index(double period_s, double now_s) noexcept;
   std::size_t emit_gnss(std::span<vio::CanFrame> out) noexcept;
