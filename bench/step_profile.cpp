@@ -38,8 +38,8 @@ struct ProfileArgs {
   int samples = 200;
   int horizon_steps = 30;
   RtiQpMethod qp = RtiQpMethod::kRiccati;
-  /// The prediction model: "default" (steered axle, actuator lag states), "no-lag" (steered
-  /// axle, six states) or "paper" (eq. 1, six states).
+  /// The prediction model: "default" (steered axle, six states), "lag" (steered axle with the
+  /// actuators' lag states, eight) or "paper" (eq. 1, six states).
   std::string model = "default";
 };
 
@@ -54,8 +54,8 @@ ProfileArgs parse(int argc, char** argv) {
     a.qp = *qp;
   }
   if (argc > 5) a.model = argv[5];
-  if (a.model != "default" && a.model != "no-lag" && a.model != "paper") {
-    throw std::invalid_argument("unknown model '" + a.model + "' (default, no-lag, paper)");
+  if (a.model != "default" && a.model != "lag" && a.model != "paper") {
+    throw std::invalid_argument("unknown model '" + a.model + "' (default, lag, paper)");
   }
   if (a.warmup < 0 || a.samples < 1 || a.horizon_steps < 1) {
     throw std::invalid_argument("need warmup >= 0, samples >= 1, horizon_steps >= 1");
@@ -79,7 +79,7 @@ struct Loop {
     o.solver = SolverKind::kRti;
     o.rti.qp = a.qp;
     o.horizon.horizon_steps = a.horizon_steps;
-    o.model.actuator_lag = a.model == "default";
+    o.model.actuator_lag = a.model == "lag";
     if (a.model == "paper") o.model.kinematics = PredictionKinematics::kPaper;
     controller = make_controller(o, nullptr);  // no clock: nothing but the solver is counted
 

@@ -8,9 +8,9 @@
 # total Ir and Ir / K. Goal: <= 1.0 M instructions per step (N = 30).
 #
 # Usage: bash deploy/callgrind-step.sh [K] [warmup] [horizon_steps] [riccati|condensed]
-#        [default|no-lag|paper]
-# (defaults 200 300 30 riccati default: the steered-axle model with the actuators' lag states;
-# no-lag: the same without them, six states; paper: eq. (1), six states). Needs valgrind
+#        [default|lag|paper]
+# (defaults 200 300 30 riccati default: the steered-axle model, six states; lag: the same with
+# the actuators' lag states, eight; paper: eq. (1), six states). Needs valgrind
 # (apt-get install valgrind).
 set -euo pipefail
 

@@ -2,9 +2,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest executable per file. Output mentioning MPI_ABORT fails the test: Ipopt's MUMPS
-# prints it and exits with status 0 when it is used concurrently (see NOTES.md). A skipped test
-# fails too: GoogleTest reports the tests of a suite whose SetUpTestSuite() failed as SKIPPED,
-# which ctest would otherwise count as neither passed nor failed (and nothing here may skip).
+# (Ipopt 3.11 as packaged by Debian) prints it and exits with status 0 when Ipopt is used from two
+# threads at once, which can make a crashing test look green. A skipped test fails too: GoogleTest
+# reports the tests of a suite whose SetUpTestSuite() failed as SKIPPED, which ctest would otherwise
+# count as neither passed nor failed (and nothing here may skip).
 function(hitch_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main hitch::warnings)

@@ -1,5 +1,5 @@
-# The field dashboard (issue #6): Vite bundles web/ into ${HITCH_WEB_DIST} (the build tree, never
-# the source tree), which `hitch serve` serves at / by default (http.static_dir = "auto").
+# The field dashboard: Vite bundles web/ into ${HITCH_WEB_DIST} (the build tree, never the source
+# tree), which `hitch serve` serves at / by default (http.static_dir = "auto").
 #
 # Needs Node >= 20.19 (Vite 7) and web/node_modules (`npm --prefix web ci`; deploy/install-deps.sh
 # does both checks and the install). A missing piece fails the configuration with what to do:

@@ -139,6 +139,8 @@ simulation::SimulationOptions make_options(const BenchArgs& args) {
   run.dt_s = args.dt_s;
   run.qp = args.qp;
   run.agent_threads = args.agent_threads;
+  run.config_path = args.config_path;
+  run.settings = args.settings;
   return make_run_plan(run, false).options;
 }
 
@@ -173,8 +175,8 @@ void write_json(std::ofstream& out, const std::string& path, const json& j) {
 }  // namespace
 
 CLI::App* add_bench_subcommand(CLI::App& app, BenchArgs& a) {
-  CLI::App* cmd = app.add_subcommand(
-      "bench", "Time the real-time iteration against Ipopt and the paper (issue #3)");
+  CLI::App* cmd =
+      app.add_subcommand("bench", "Time the real-time iteration against Ipopt and the paper");
   cmd->add_option(
          "--scenario", a.scenario,
          "Plant scenario: " +
@@ -207,6 +209,12 @@ CLI::App* add_bench_subcommand(CLI::App& app, BenchArgs& a) {
                       ". Here: the threads of the per-agent table; the wall-time table has both")
       ->capture_default_str()
       ->type_name("1|2");
+  cmd->add_option("--config", a.config_path,
+                  "A hitch serve configuration file whose control sections apply (as for sim)")
+      ->type_name("FILE");
+  cmd->add_option("--set", a.settings, "KEY=VALUE of the configuration file (as for sim)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("KEY=VALUE");
   cmd->add_option("--json", a.json_path, "Write the figures as JSON (times in us)")
       ->type_name("FILE");
   cmd->add_flag("--skip-ipopt", a.skip_ipopt, "Do not run Ipopt (quick runs; no ipopt/rti)");

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// `hitch bench`: the real-time iteration's timing against Ipopt and the paper (issue #3),
+/// `hitch bench`: the real-time iteration's timing against Ipopt and the paper,
 /// measured in one invocation on simulated runs of the shipped control loop against the virtual
 /// vehicle (hitch::simulation), timed with the SteadyClock. Every figure is over the engaged
 /// samples.
@@ -13,7 +13,7 @@
 /// 2. Horizon scaling (unless --no-scaling): the centralized rti step for N = 15, 30, 60, 120,
 ///    once with N * Ts = 3 s and once with Ts = 0.1 s, riccati and condensed, over min(0.25,
 ///    --laps) lap each.
-/// 3. The goals of issue #3 and whether each is met.
+/// 3. The timing goals and whether each is met.
 ///
 /// JSON (--json), times in MICROSECONDS, ratios dimensionless:
 /// ```
@@ -61,6 +61,8 @@ struct BenchArgs {
   std::string json_path;                                        ///< --json; empty = none.
   bool skip_ipopt = false;                                      ///< --skip-ipopt
   bool scaling = true;                                          ///< --scaling / --no-scaling
+  std::string config_path;            ///< --config FILE, as for sim (RunArgs::config_path).
+  std::vector<std::string> settings;  ///< --set KEY=VALUE, as for sim (RunArgs::settings).
 };
 
 /// Adds the `bench` subcommand and its options, bound to `args`, to `app`.

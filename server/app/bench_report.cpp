@@ -1,4 +1,4 @@
-// `hitch bench`'s report: the goals of issue #3, the text tables and the JSON (bench.hpp).
+// `hitch bench`'s report: the timing goals, the text tables and the JSON (bench.hpp).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -195,7 +195,7 @@ std::string format_scaling(const std::vector<ScalingRow>& rows, const BenchArgs&
 namespace {}  // namespace
 
 std::string format_goals(const std::vector<Goal>& goals) {
-  std::string out = "Goals of issue #3:\n";
+  std::string out = "Timing goals:\n";
   int met = 0, measured = 0;
   for (const Goal& g : goals) {
     const char* op =

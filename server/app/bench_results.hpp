@@ -38,7 +38,7 @@ inline constexpr double kScalingMaxLaps = 0.25;
 inline constexpr std::array<RtiQpMethod, 2> kQpMethods{RtiQpMethod::kRiccati,
                                                        RtiQpMethod::kCondensed};
 
-/// The goals of issue #3.
+/// The timing goals of the real-time iteration.
 inline constexpr double kGoalCentralizedStep_us = 60.0;
 inline constexpr double kGoalCentralizedFeedback_us = 15.0;
 inline constexpr double kGoalDecentralizedAgent_us = 15.0;
@@ -78,7 +78,7 @@ struct ScalingRow {
   AgentTimingSummary times;
 };
 
-/// One goal of issue #3; `value` is empty when it was not measured.
+/// One timing goal; `value` is empty when it was not measured.
 struct Goal {
   std::string text;
   std::optional<double> value;

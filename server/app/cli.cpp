@@ -2,8 +2,10 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -14,9 +16,11 @@
 #include <vector>
 
 #include "bench.hpp"
+#include "config_document.hpp"
 #include "hitch/control/path/figure_eight.hpp"
 #include "hitch/trajectory/import_options.hpp"
 #include "serve_command.hpp"
+#include "serve_config.hpp"
 #include "sim_command.hpp"
 #include "trajectory_file.hpp"
 #include "vehicle_command.hpp"
@@ -105,6 +109,16 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
                  "Moving horizon estimator's solver: rti (real time), ipopt (reference)")
       ->capture_default_str()
       ->type_name("NAME");
+  cmd.add_option("--config", a.config_path,
+                 "A hitch serve configuration file (TOML or JSON): the keys it sets in [guidance], "
+                 "[controller], [estimator], [loop], [supervisor] and [vehicle] apply to the "
+                 "simulated loop, on top of the other flags")
+      ->type_name("FILE");
+  cmd.add_option("--set", a.settings,
+                 "KEY=VALUE: one key of the configuration file in those sections, after "
+                 "--config (repeatable), e.g. controller.model.actuator_lag=true")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("KEY=VALUE");
   cmd.add_option("--model", a.model,
                  "Prediction model of the controllers and the estimator: steered-axle, paper "
                  "(eq. 1). Default: the scenario's plant (paper for ideal, else steered-axle)")
@@ -160,6 +174,88 @@ void set_sample_time(simulation::SimulationOptions& options, double dt_s) {
   options.vehicle.command_timeout_s =
       std::max(vehicle::VirtualVehicleOptions{}.command_timeout_s, 2.0 * dt_s);
 }
+
+namespace {
+
+/// The sections of the configuration file that configure the control loop (--set may only
+/// name keys in them).
+constexpr std::array<std::string_view, 6> kLoopSections{"guidance", "controller", "estimator",
+                                                        "loop",     "supervisor", "vehicle"};
+
+/// One --set KEY=VALUE as a TOML line (dotted key), checked: a key in kLoopSections, a value.
+std::string setting_line(const std::string& setting) {
+  const std::size_t eq = setting.find('=');
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("--set '" + setting + "': " + why);
+  };
+  if (eq == std::string::npos || eq == 0 || eq + 1 == setting.size()) {
+    throw bad("expected KEY=VALUE, e.g. controller.model.actuator_lag=true");
+  }
+  const std::string key = setting.substr(0, eq);
+  std::string value = setting.substr(eq + 1);
+  const bool key_ok = std::all_of(key.begin(), key.end(), [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '.';
+  });
+  const std::string_view section(key.data(), std::min(key.find('.'), key.size()));
+  if (!key_ok || key.find('.') == std::string::npos ||
+      std::find(kLoopSections.begin(), kLoopSections.end(), section) == kLoopSections.end()) {
+    throw bad(
+        "KEY must be a dotted key of the configuration file in [guidance], [controller], "
+        "[estimator], [loop], [supervisor] or [vehicle] (docs/configuration.md)");
+  }
+  // A bare word is a string (kinematics=paper); numbers, booleans, arrays, quoted strings stay.
+  char* end = nullptr;
+  std::strtod(value.c_str(), &end);
+  const bool number = end != nullptr && *end == '\0';
+  if (!number && value != "true" && value != "false" && value.front() != '[' &&
+      value.front() != '"') {
+    std::string quoted = "\"";
+    for (char ch : value) {
+      if (ch == '"' || ch == '\\') quoted += '\\';
+      quoted += ch;
+    }
+    value = quoted + "\"";
+  }
+  return key + " = " + value;
+}
+
+/// --config, then --set, onto the simulation's runtime options (see RunArgs::config_path).
+void apply_settings(const RunArgs& args, simulation::SimulationOptions& o) {
+  if (args.config_path.empty() && args.settings.empty()) return;
+  ServeConfig c = default_serve_config();
+  c.runtime = o.runtime;
+  if (!args.config_path.empty()) {
+    std::string text;
+    try {
+      text = config_detail::read_file(args.config_path);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("--config: ") + e.what());
+    }
+    apply_serve_config_text(c, text, is_json_config_file(args.config_path),
+                            "--config " + args.config_path);
+  }
+  if (!args.settings.empty()) {
+    std::string toml;
+    for (const std::string& s : args.settings) toml += setting_line(s) + "\n";
+    apply_serve_config_text(c, toml, false, "--set");
+  }
+  // What the command line decides stays: the structure, engaging at start, the path.
+  runtime::RuntimeOptions r = c.runtime;
+  r.initial_mode = o.runtime.initial_mode;
+  r.controller.structure = o.runtime.controller.structure;
+  r.engage_at_start = true;
+  r.path = o.runtime.path;
+  const double period_s = r.loop.period_s;
+  const bool new_period = period_s != o.runtime.loop.period_s;
+  o.runtime = std::move(r);
+  // The vehicle is driven at the configured speed and speaks to the configured addresses.
+  o.vehicle.scenario.speed_mps = o.runtime.speed_mps;
+  o.vehicle.addresses = o.runtime.addresses;
+  o.vehicle.field_origin = o.runtime.field_origin;
+  if (new_period) set_sample_time(o, period_s);
+}
+
+}  // namespace
 
 RunPlan make_run_plan(const RunArgs& args, bool with_controller) {
   std::optional<control::ControllerStructure> structure =
@@ -231,6 +327,7 @@ RunPlan make_run_plan(const RunArgs& args, bool with_controller) {
   set_sample_time(o, args.dt_s);
   o.laps = args.laps;
   o.engage_at_start = true;
+  apply_settings(args, o);
   if (args.trajectory_path.empty()) {
     o.path = std::make_shared<const control::Path>(control::make_figure_eight());
     plan.path_name = "figure-8";

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "hitch/simulation/options.hpp"
 
@@ -36,7 +37,7 @@ inline constexpr int kDefaultAgentThreads = 1;
 inline constexpr const char* kAgentThreadsHelp =
     "Threads for the two agents of a structure: 1 (one after the other) or 2 (a worker thread; "
     "rti solver only, Ipopt is not thread-safe). Default 1, measured: waking the worker for a "
-    "~10 us agent phase costs ~60 us on this 2-core machine (docs/benchmarks.md)";
+    "~10 us agent phase costs ~60 us on a 2-core computer (docs/benchmarks.md)";
 
 /// Throws std::invalid_argument "--agent-threads must be 1 or 2 (got N)" for other values.
 void check_agent_threads(int agent_threads);
@@ -77,6 +78,15 @@ struct RunArgs {
   double rho_trailer = control::NmpcWeights{}.rho_trailer;
   std::string json_path;  ///< --json: summary output file; empty = none.
   std::string csv_path;   ///< --csv: per-sample output file (sim only); empty = none.
+  /// --config FILE: a `hitch serve` configuration file (TOML or JSON); the keys it sets in
+  /// [guidance], [controller], [estimator], [loop], [supervisor] and [vehicle] apply to the
+  /// simulated control loop (so that it runs what a vehicle is configured with), on top of the
+  /// flags above; its other sections are read and checked but not used. Empty: none.
+  std::string config_path;
+  /// --set KEY=VALUE (repeatable, after --config): one key of the configuration file's schema
+  /// in those sections, e.g. controller.model.actuator_lag=true or
+  /// controller.weights.trailer_q=[1,1,0]; VALUE is a TOML value (a bare word is a string).
+  std::vector<std::string> settings;
 };
 
 /// What one simulated run of `sim`, `compare` or `bench` runs.

@@ -28,7 +28,7 @@ namespace hitch::app {
 namespace {
 
 std::atomic<int> g_signal{0};
-std::atomic<int> g_operator_request{0};  // SIGUSR1 engage, SIGUSR2 disengage (until issue #5)
+std::atomic<int> g_operator_request{0};  // SIGUSR1 engage, SIGUSR2 disengage (besides HTTP)
 extern "C" void on_serve_stop_signal(int signal_number) { g_signal.store(signal_number); }
 extern "C" void on_serve_operator_signal(int signal_number) {
   g_operator_request.store(signal_number);

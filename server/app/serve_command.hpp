@@ -11,12 +11,13 @@
 /// The embedded default (transport `inproc`) runs the virtual vehicle (hitch::vehicle) on its
 /// own thread over a socketpair, so a new user needs no CAN hardware; it engages by itself once
 /// the estimator has warmed up. `--can can0` uses SocketCAN, `--transport udp://...` talks to
-/// `hitch vehicle` or a cannelloni bridge. The HTTP API is not served yet (issue #5): --http is
-/// validated and logged.
+/// `hitch vehicle` or a cannelloni bridge. The HTTP API (/api/v1, docs/api.md) and, when its
+/// files are found, the field dashboard (/) are served on --http (default: http.listen).
 ///
-/// Until the HTTP API of issue #5 exists, an operator engages with SIGUSR1 and disengages with
-/// SIGUSR2 (`kill -USR1 <pid>`); the answer (accepted, or refused with the reason and faults) is
-/// logged. With a real bus, guidance never engages by itself unless the configuration says so.
+/// An operator engages with `POST /api/v1/engage` and disengages with `POST /api/v1/disengage`;
+/// as an alternative without HTTP, SIGUSR1 engages and SIGUSR2 disengages (`kill -USR1 <pid>`),
+/// and the answer to a signal (accepted, or refused with the reason and faults) is logged. With a
+/// real bus, guidance never engages by itself unless the configuration says so.
 ///
 /// Runs until SIGINT/SIGTERM or --duration seconds, then leaves the actuators holding with
 /// guidance "not intended to steer" and prints the loop statistics (lateness, GNSS-to-command

@@ -723,21 +723,13 @@ ServeConfig default_serve_config() {
   return c;
 }
 
-ServeConfig load_serve_config(const std::filesystem::path& file) {
-  std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  if (ext != ".toml" && ext != ".json") {
-    throw std::invalid_argument("config: '" + file.string() +
-                                "' has an unknown extension (use .toml or .json)");
-  }
-  const std::string name = file.string();
-  const std::string text = read_file(file);
-  const Node root = ext == ".toml" ? parse_toml(text, name) : parse_json(text, name);
+void apply_serve_config_text(ServeConfig& config, const std::string& text, bool json,
+                             const std::string& name) {
+  const Node root = json ? parse_json(text, name) : parse_toml(text, name);
   if (root.kind != Node::Kind::kTable) {
     throw std::invalid_argument("config: " + name + ": the document must be an object");
   }
-  ServeConfig c = default_serve_config();
+  ServeConfig c = config;
   Loader loader(root, name);
   visit_schema(loader, c);
   loader.close_root();
@@ -747,6 +739,24 @@ ServeConfig load_serve_config(const std::filesystem::path& file) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + " in " + name);
   }
+  config = std::move(c);
+}
+
+bool is_json_config_file(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  if (ext != ".toml" && ext != ".json") {
+    throw std::invalid_argument("config: '" + file.string() +
+                                "' has an unknown extension (use .toml or .json)");
+  }
+  return ext == ".json";
+}
+
+ServeConfig load_serve_config(const std::filesystem::path& file) {
+  const bool json = is_json_config_file(file);
+  ServeConfig c = default_serve_config();
+  apply_serve_config_text(c, read_file(file), json, file.string());
   return c;
 }
 

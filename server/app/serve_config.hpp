@@ -112,6 +112,17 @@ struct ServeConfig {
 /// repeated key are rejected (TOML rejects them itself).
 [[nodiscard]] ServeConfig load_serve_config(const std::filesystem::path& file);
 
+/// Applies the keys present in a configuration document (`text`: TOML, or JSON when `json`, the
+/// file's schema) onto `config`; absent keys keep the values `config` has. Then the
+/// engage_at_start rule and validate_serve_config(). Errors as load_serve_config(), naming
+/// `name`; `config` is unchanged when it throws. Used by load_serve_config() (onto the defaults)
+/// and by the simulation commands (onto the simulation's own defaults).
+void apply_serve_config_text(ServeConfig& config, const std::string& text, bool json,
+                             const std::string& name);
+/// True for ".json", false for ".toml" (case-insensitive); std::invalid_argument "config: ...
+/// has an unknown extension" otherwise.
+[[nodiscard]] bool is_json_config_file(const std::filesystem::path& file);
+
 /// Checks everything that is not checked key by key, and all of HttpConfig again (a ServeConfig
 /// may be built in code): the transport URI, HTTP address, scenario, log level, data folder,
 /// agent threads, the HTTP settings (tokens, origins, hosts, ranges; stream.rate_hz <= 1 /

@@ -84,7 +84,7 @@ void write_json(OutputFile* file, const json& j) {
 
 /// "scenario wet-grass, seed 1, path figure-8 (closed, 160.1 m) from s = 5 m, 1 lap(s), N = 30,
 /// Ts = 0.1 s, solver rti".
-std::string describe(const RunArgs& args, const RunPlan& plan, const std::string& seeds) {
+std::string describe(const RunPlan& plan, const std::string& seeds) {
   const simulation::SimulationOptions& o = plan.options;
   const control::Path& path = *o.path;
   const control::HorizonOptions& h = o.runtime.controller.horizon;
@@ -93,7 +93,7 @@ std::string describe(const RunArgs& args, const RunPlan& plan, const std::string
          " m) from s = " + num(o.vehicle.start_s_m) + " m, " +
          (path.closed() ? num(o.laps) + " lap(s)" : std::string("to its end")) +
          ", N = " + std::to_string(h.horizon_steps) + ", Ts = " + num(o.runtime.loop.period_s) +
-         " s, solver " + args.solver;
+         " s, solver " + std::string(control::to_string(o.runtime.controller.solver));
 }
 
 constexpr const char* kWhatIsSimulated =
@@ -105,8 +105,11 @@ constexpr const char* kWhatIsSimulated =
 /// The runner of the two agents of a structure: a worker thread with --agent-threads 2 and the
 /// rti solver (make_controller() would ignore it for Ipopt, whose solves must not overlap), or
 /// nullptr (one after the other).
-std::unique_ptr<ThreadPairRunner> make_agent_runner(const RunArgs& args) {
-  if (args.agent_threads != 2 || args.solver != "rti") return nullptr;
+std::unique_ptr<ThreadPairRunner> make_agent_runner(const RunArgs& args, const RunPlan& plan) {
+  if (args.agent_threads != 2 ||
+      plan.options.runtime.controller.solver != control::SolverKind::kRti) {
+    return nullptr;
+  }
   return std::make_unique<ThreadPairRunner>();
 }
 
@@ -152,15 +155,16 @@ int run_sim(const RunArgs& args) {
   if (csv) writer = std::make_unique<CsvSampleWriter>(csv->stream);
 
   const std::unique_ptr<ThreadPairRunner> runner =
-      plan.options.runtime.initial_mode == runtime::Mode::kCentralized ? nullptr
-                                                                       : make_agent_runner(args);
+      plan.options.runtime.initial_mode == runtime::Mode::kCentralized
+          ? nullptr
+          : make_agent_runner(args, plan);
   const simulation::SimulationResult result = run_one(plan, writer.get(), runner.get());
   if (csv) finish_output(*csv);
   write_json(json_file.get(), run_json(result, plan));
 
   const std::vector<control::RunSummary> runs{result.summary};
   std::cout << "hitch sim: controller " << args.controller << ", "
-            << describe(args, plan, "seed " + std::to_string(args.seed)) << "\n"
+            << describe(plan, "seed " + std::to_string(args.seed)) << "\n"
             << "run: " << simulation::describe_end(result) << "\n\n"
             << format_table_i(runs, true) << "\n"
             << format_table_ii(runs, true) << "\n"
@@ -174,7 +178,7 @@ int run_compare(const RunArgs& args) {
   const SeedRange seeds = many ? parse_seed_range(args.seeds) : SeedRange{args.seed, args.seed};
   const std::unique_ptr<OutputFile> json_file = open_output(args.json_path, "--json");
 
-  const std::unique_ptr<ThreadPairRunner> runner = make_agent_runner(args);
+  const std::unique_ptr<ThreadPairRunner> runner = make_agent_runner(args, plan);
   std::vector<control::RunSummary> runs;
   json run_objects = json::array();
   for (std::uint64_t seed = seeds.first;; ++seed) {
@@ -191,7 +195,7 @@ int run_compare(const RunArgs& args) {
   const std::string seed_text =
       many ? "seeds " + std::to_string(seeds.first) + "-" + std::to_string(seeds.last)
            : "seed " + std::to_string(seeds.first);
-  std::cout << "hitch compare: " << describe(args, plan, seed_text) << "\n" << kWhatIsSimulated;
+  std::cout << "hitch compare: " << describe(plan, seed_text) << "\n" << kWhatIsSimulated;
   if (!many) {
     write_json(json_file.get(), json{{"runs", std::move(run_objects)}});
     std::cout << "\n"

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Run summaries as JSON (the shape of issue 2, later served over HTTP unchanged) and as
-/// fixed-width terminal tables next to the paper's field figures (Tables I and II).
+/// Run summaries as JSON (what `hitch sim --json` prints and GET /api/v1/runs/{id}/summary
+/// serves unchanged) and as fixed-width terminal tables next to the paper's field figures
+/// (Tables I and II).
 ///
 /// JSON shape (errors in metres, times in MILLISECONDS):
 /// ```
@@ -24,7 +25,7 @@
 /// ```
 /// "sample_wall_ms" and "estimator" are optional when reading (a run without an estimator).
 /// The "samples" inside errors_m and timing_ms and "fallback_commands" are additions to the
-/// issue's shape; summary_from_json() treats them as optional (0 when absent). Non-finite numbers
+/// original shape; summary_from_json() treats them as optional (0 when absent). Non-finite numbers
 /// are written as null and read back as NaN.
 
 #include <nlohmann/json.hpp>

@@ -3,7 +3,8 @@ target_link_libraries(test_summary_json PRIVATE hitch_app_lib)
 
 hitch_add_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE hitch_app_lib)
-target_compile_definitions(test_cli PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>")
+target_compile_definitions(test_cli PRIVATE HITCH_EXE="$<TARGET_FILE:hitch>"
+                                            HITCH_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/deploy/examples")
 add_dependencies(test_cli hitch)
 
 hitch_add_test(test_thread_pair_runner test_thread_pair_runner.cpp)

@@ -178,7 +178,6 @@ TEST(ApiPath, AnOpenPathShowsItsProgressAndEndsTheRunCompleted) {
       << message;
 }
 
-
 TEST(ApiPath, AFieldPatternUploadedAsGeoJsonIsDrivenToItsEnd) {
   // A field engineer's day in the embedded simulation: upload a pattern as GeoJSON (two 15 m
   // passes 3 m apart joined by a bulb turn of 4 m), activate it (the virtual vehicle is brought
@@ -212,8 +211,8 @@ TEST(ApiPath, AFieldPatternUploadedAsGeoJsonIsDrivenToItsEnd) {
   const std::int64_t run_id = svc.status()["run"]["id"];
 
   // About 50 m at 0.9 m/s; then the hand-back.
-  ASSERT_TRUE(svc.wait_until([](const json& s) { return s["run"].is_null(); },
-                             std::chrono::seconds(120)))
+  ASSERT_TRUE(
+      svc.wait_until([](const json& s) { return s["run"].is_null(); }, std::chrono::seconds(120)))
       << svc.status().dump();
   const json done = svc.status();
   EXPECT_EQ(done["supervisor"]["state"], "standby");

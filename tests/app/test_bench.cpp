@@ -122,9 +122,8 @@ void expect_common_shape(const json& j, bool with_ipopt) {
 }
 
 void expect_tables(const Outcome& o) {
-  for (const char* text :
-       {"hitch bench", "Per-agent", "paper/rti", "Wall time", "Goals of issue #3", "centralized",
-        "decentralized-trailer", "distributed-tractor"}) {
+  for (const char* text : {"hitch bench", "Per-agent", "paper/rti", "Wall time", "Timing goals",
+                           "centralized", "decentralized-trailer", "distributed-tractor"}) {
     EXPECT_NE(o.out.find(text), std::string::npos) << text << "\n" << o.out;
   }
   EXPECT_EQ(o.err.find("MPI_ABORT"), std::string::npos) << o.err;

@@ -42,7 +42,7 @@ std::vector<std::string> read_lines(const fs::path& p) {
   return lines;
 }
 
-/// The columns the CSV must have, in order (see the issue and csv_writer.hpp).
+/// The columns the CSV must have, in order (see csv_writer.hpp).
 const std::vector<std::string> kCsvColumns{"index",
                                            "time_s",
                                            "x_t_m",
@@ -273,13 +273,37 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"NegativeSeed", sim_with({"--seed", "-3"}), {"--seed", "-3"}, false},
         BadArgs{"LapsNotANumber", sim_with({"--laps", "abc"}), {"--laps", "abc"}, false},
         BadArgs{"MissingController", {"sim", "--scenario", "ideal"}, {"--controller"}, false},
-        BadArgs{"UnknownSubcommand", {"simulate"}, {"simulate"}, false}),
+        BadArgs{"UnknownSubcommand", {"simulate"}, {"simulate"}, false},
+        BadArgs{"SetWithoutValue",
+                sim_with({"--set", "controller.horizon_steps"}),
+                {"--set 'controller.horizon_steps'", "expected KEY=VALUE"},
+                true},
+        BadArgs{"SetOutsideTheLoopSections",
+                sim_with({"--set", "http.port=1"}),
+                {"--set 'http.port=1'", "[controller]"},
+                true},
+        BadArgs{"SetUnknownKey",
+                sim_with({"--set", "controller.horizon=20"}),
+                {"--set", "controller.horizon"},
+                true},
+        BadArgs{"SetOutOfRange",
+                sim_with({"--set", "controller.horizon_steps=0"}),
+                {"--set", "horizon_steps"},
+                true},
+        BadArgs{"SetWrongType",
+                sim_with({"--set", "controller.model.actuator_lag=maybe"}),
+                {"--set", "actuator_lag"},
+                true},
+        BadArgs{"MissingConfig",
+                sim_with({"--config", "@DIR@no/such/hitch.toml"}),
+                {"--config", "no/such/hitch.toml"},
+                true}),
     [](const ::testing::TestParamInfo<BadArgs>& param_info) { return param_info.param.name; });
 
 // ---------------------------------------------------------------------------------------------
 // Runs
 
-/// Every key of the issue's summary shape is present with the right type.
+/// Every key of the summary shape (summary_json.hpp) is present with the right type.
 void expect_summary_shape(const json& s) {
   for (const char* key : {"controller", "solver", "scenario"}) {
     ASSERT_TRUE(s.contains(key) && s[key].is_string()) << key;
@@ -416,6 +440,83 @@ TEST_F(CliTest, SimFollowsAnOpenCsvTrajectoryFromItsStart) {
   EXPECT_LT(s.at("errors_m").at("tractor").at("straight").at("max").get<double>(), 0.1);
 }
 
+/// errors_m and samples of a `sim --json` run: the deterministic part of the summary.
+json deterministic_part(const json& s) {
+  return json{{"errors_m", s.at("errors_m")}, {"samples", s.at("samples")}};
+}
+
+/// The field pattern of deploy/examples/ (eight 40 m passes 3 m apart, bulb turns of radius
+/// 4.5 m) in each upload format is driven to its end in wet grass within the field goals:
+/// trailer <= 0.03 m mean on the passes, <= 0.06 m mean and 0.20 m max on the turns.
+TEST_F(CliTest, SimDrivesTheFieldPatternToItsEndInEveryUploadFormat) {
+  for (const char* name :
+       {"headland-8x40m.geojson", "headland-8x40m-segments.json", "headland-8x40m-points.json",
+        "headland-8x40m-field.csv", "headland-8x40m-wgs84.csv"}) {
+    SCOPED_TRACE(name);
+    const fs::path json_path = file("field.json");
+    const Outcome o =
+        run({"sim", "--controller", "centralized", "--scenario", "wet-grass", "--trajectory",
+             std::string(HITCH_EXAMPLES_DIR) + "/" + name, "--json", json_path.string()});
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    EXPECT_EQ(o.err.find("warning"), std::string::npos) << o.err;
+    const json s = json::parse(read_text(json_path));
+    const json& sim = s.at("simulation");
+    EXPECT_EQ(sim.at("ended").get<std::string>(), "path_complete") << sim;
+    EXPECT_FALSE(sim.at("path").at("closed").get<bool>());
+    const double length_m = sim.at("path").at("length_m").get<double>();
+    EXPECT_GT(length_m, 8 * 40.0);
+    EXPECT_NEAR(sim.at("progress_m").get<double>() + sim.at("start_s_m").get<double>(), length_m,
+                0.5);
+    EXPECT_EQ(s.at("solver_failures").get<int>(), 0);
+    EXPECT_EQ(s.at("bound_violations").get<int>(), 0);
+    const json& trailer = s.at("errors_m").at("trailer");
+    EXPECT_GT(trailer.at("curved").at("samples").get<int>(), 500);
+    EXPECT_LE(trailer.at("straight").at("mean").get<double>(), 0.03);
+    EXPECT_LE(trailer.at("curved").at("mean").get<double>(), 0.06);
+    EXPECT_LE(trailer.at("curved").at("max").get<double>(), 0.20);
+    EXPECT_LE(trailer.at("straight").at("max").get<double>(), 0.20);
+  }
+}
+
+/// --config and --set reach the simulated loop: the same key through either gives the same run,
+/// a different one from the default, and the header shows what ran.
+TEST_F(CliTest, ConfigAndSetConfigureTheSimulatedLoop) {
+  const auto sim = [&](const std::string& tag, std::vector<std::string> extra) {
+    const fs::path p = file(tag + ".json");
+    std::vector<std::string> args{"sim",        "--controller", "centralized",
+                                  "--scenario", "wet-grass",    "--laps",
+                                  "0.1",        "--json",       p.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Outcome o = run(args);
+    EXPECT_EQ(o.exit_code, 0) << o.err;
+    return std::make_pair(o, deterministic_part(json::parse(read_text(p))));
+  };
+  const auto [plain_out, plain] = sim("plain", {});
+  const auto [set_out, set] = sim("set", {"--set", "controller.model.actuator_lag=true", "--set",
+                                          "controller.horizon_steps=20"});
+  const std::string toml = write_file(file("lag.toml"),
+                                      "[controller]\nhorizon_steps = 20\n\n"
+                                      "[controller.model]\nactuator_lag = true\n");
+  const auto [toml_out, from_toml] = sim("toml", {"--config", toml});
+  const std::string json_config =
+      write_file(file("lag.json"),
+                 R"({"controller": {"horizon_steps": 20, "model": {"actuator_lag": true}}})");
+  const auto [json_out, from_json] = sim("json", {"--config", json_config});
+  EXPECT_NE(plain, set) << "the lag model and N = 20 changed nothing";
+  EXPECT_EQ(set, from_toml);
+  EXPECT_EQ(set, from_json);
+  EXPECT_NE(plain_out.out.find("N = 30"), std::string::npos) << plain_out.out;
+  for (const Outcome* o : {&set_out, &toml_out, &json_out}) {
+    EXPECT_NE(o->out.find("N = 20"), std::string::npos) << o->out;
+  }
+  // --set comes after --config: it wins.
+  const auto [both_out, both] =
+      sim("both", {"--config", toml, "--set", "controller.horizon_steps=30", "--set",
+                   "controller.model.actuator_lag=false"});
+  EXPECT_EQ(both, plain);
+  EXPECT_NE(both_out.out.find("N = 30"), std::string::npos) << both_out.out;
+}
+
 TEST_F(CliTest, ARejectedTrajectoryFileExitsTwoListingItsProblems) {
   const std::string bad = write_file(file("bad.csv"), "x_m,y_m\n0,0\n1,zero\n2,0\n");
   const Outcome o = run(sim_with({"--trajectory", bad}));
@@ -432,11 +533,6 @@ TEST_F(CliTest, ARejectedTrajectoryFileExitsTwoListingItsProblems) {
   EXPECT_NE(start.err.find("--start-s must be in [2.4, 20) m on the open path 'row'"),
             std::string::npos)
       << start.err;
-}
-
-/// errors_m and samples of a `sim --json` run: the deterministic part of the summary.
-json deterministic_part(const json& s) {
-  return json{{"errors_m", s.at("errors_m")}, {"samples", s.at("samples")}};
 }
 
 TEST_F(CliTest, SameSeedGivesIdenticalErrors) {

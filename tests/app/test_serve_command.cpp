@@ -282,7 +282,8 @@ TEST_F(ServeCommand, PostNeedsTheTokenAndAnAddressInUseIsAClearFailure) {
 
 TEST_F(ServeCommand, SocketCanWithoutKernelSupportFailsClearly) {
   const testing::Outcome o = run(serve({"--can", "can0", "--data", file("data").string()}));
-  // This machine's kernel has no CAN (NOTES.md); on a vehicle the same command opens can0.
+  // The development machines' kernel has no CAN support (socket(PF_CAN) fails with
+  // EAFNOSUPPORT); on a vehicle the same command opens can0.
   EXPECT_EQ(o.exit_code, 1) << o.err;
   EXPECT_NE(o.err.find("hitch: error: socketcan: this kernel has no CAN support, cannot open "
                        "'can0'"),

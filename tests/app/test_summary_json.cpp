@@ -1,4 +1,4 @@
-// Tests for the run-summary JSON (issue 2's shape) and the terminal tables.
+// Tests for the run-summary JSON (the `hitch sim --json` shape) and the terminal tables.
 
 #include <gtest/gtest.h>
 
@@ -145,7 +145,7 @@ TEST(SummaryJson, RoundTripThroughText) {
   expect_equal(summary_from_json(parsed), original);
 }
 
-TEST(SummaryJson, ExactKeyNamesOfIssueShape) {
+TEST(SummaryJson, ExactKeyNames) {
   const json j = to_json(example_summary());
   EXPECT_EQ(keys(j),
             (std::set<std::string>{"controller", "solver", "scenario", "seed", "samples",
@@ -219,7 +219,7 @@ TEST(SummaryJson, AgentNamesForAllAgents) {
   expect_equal(summary_from_json(j), s);
 }
 
-TEST(SummaryJson, ReadsTheIssueExampleWithoutOptionalFields) {
+TEST(SummaryJson, ReadsAnExampleWithoutOptionalFields) {
   const json j = json::parse(R"({"controller": "centralized", "solver": "ipopt",
     "scenario": "wet-grass", "seed": 1, "samples": 1600,
     "errors_m": {"tractor": {"straight": {"mean": 0.0, "max": 0.0}, "curved": {"mean": 0.0, "max": 0.0}},

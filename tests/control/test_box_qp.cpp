@@ -2,8 +2,8 @@
 // with known solutions, warm start, the working-set shift, failure statuses, options, and no
 // allocation in the hot path.
 //
-// Ipopt is the independent reference. It is not thread-safe (NOTES.md): every call below runs
-// on the test's one thread.
+// Ipopt is the independent reference. Ipopt 3.11 is not thread-safe (two concurrent solves
+// crash): every call below runs on the test's one thread.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

@@ -219,6 +219,7 @@ INSTANTIATE_TEST_SUITE_P(Structures, EveryStructure,
 TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSample) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDistributed;
+  o.model.actuator_lag = true;  // its lag states start at the measured angles too
   DistributedController c(o.horizon, o.model, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.5);
   scene.input.measured_steer_rad << 0.01, -0.03;
@@ -258,6 +259,7 @@ TEST(DistributedController, EachAgentUsesTheOthersShiftedPlanFromThePreviousSamp
 TEST(DecentralizedController, TrailerHoldsTheTractorYawEstimate) {
   ControllerOptions o;
   o.structure = ControllerStructure::kDecentralized;
+  o.model.actuator_lag = true;  // its lag states start at the measured angles too
   DecentralizedController c(o.horizon, o.model, o.weights, o.limits, ipopt_solvers(), nullptr);
   StraightScene scene(0.2);
   scene.input.estimate(kPsiT) = 0.07;

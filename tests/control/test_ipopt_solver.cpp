@@ -12,11 +12,14 @@
 namespace hitch::control {
 namespace {
 
-/// The default prediction model without actuator lag states: six states, as the data below.
-/// (The solver tests use the paper's weights, eq. 11.)
-PredictionModelOptions six_states() {
+/// The default prediction model: six states, as the data below. (The solver tests use the
+/// paper's weights, eq. 11.)
+PredictionModelOptions six_states() { return PredictionModelOptions{}; }
+
+/// With the actuators' lag states.
+PredictionModelOptions with_lag() {
   PredictionModelOptions m;
-  m.actuator_lag = false;
+  m.actuator_lag = true;
   return m;
 }
 
@@ -156,7 +159,7 @@ TEST(IpoptSolver, EveryAgentOcpSolves) {
   const HorizonOptions h;
   const NmpcWeights w;
   const SteeringLimits l;
-  for (const PredictionModelOptions& m : {six_states(), PredictionModelOptions{}}) {
+  for (const PredictionModelOptions& m : {six_states(), with_lag()}) {
     for (const OcpDefinition& def :
          {make_decentralized_tractor_ocp(h, m, w, l), make_decentralized_trailer_ocp(h, m, w, l),
           make_distributed_tractor_ocp(h, m, w, l), make_distributed_trailer_ocp(h, m, w, l)}) {

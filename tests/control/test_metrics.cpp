@@ -240,7 +240,7 @@ TEST(MetricsAccumulator, ClearForgetsEverythingAndResetsOrder) {
   EXPECT_EQ(m.timing[0].samples, 1);
 }
 
-TEST(PaperTables, FiguresFromSpec) {
+TEST(PaperTables, FieldFiguresOfThePaper) {
   const auto table_i = paper_table_i();
   ASSERT_EQ(table_i.size(), 3u);
   EXPECT_EQ(table_i[0].controller, "centralized");

@@ -62,8 +62,8 @@ TEST(AgentOcps, DimensionsAndWeightsFollowThePaper) {
 
 TEST(AgentOcps, ActuatorLagStatesFollowTheKinematicStatesWithoutWeight) {
   const HorizonOptions h;
-  const PredictionModelOptions m;  // the default: steered axle, lag states
-  ASSERT_TRUE(m.actuator_lag);
+  PredictionModelOptions m;
+  m.actuator_lag = true;
   const NmpcWeights w;
   const SteeringLimits l;
   struct Case {

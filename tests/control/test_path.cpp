@@ -28,7 +28,7 @@ void expect_invalid(Fn&& fn, const std::vector<std::string>& parts) {
 
 double angle_diff(double a_rad, double b_rad) { return std::remainder(a_rad - b_rad, 2.0 * kPi); }
 
-/// Figure-8 quantities of SPEC 3 computed by hand from r and c.
+/// Figure-8 quantities computed by hand from r and c.
 struct EightGeometry {
   double r, c, alpha, straight_m, circle_m, lap_m;
   EightGeometry(double radius_m, double offset_m)

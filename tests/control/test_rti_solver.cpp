@@ -132,17 +132,19 @@ struct AgentCase {
   OcpDefinition def;
 };
 
-/// The five agents with the default model (steered axle, actuator lag states) and with the
-/// paper's (eq. 1, no lag states).
+/// The five agents with the default model (steered axle), with its actuator lag states, and with
+/// the paper's (eq. 1).
 std::vector<AgentCase> agent_cases() {
   const HorizonOptions h;
   const SteeringLimits l;
   std::vector<AgentCase> cases;
   PredictionModelOptions paper;
   paper.kinematics = PredictionKinematics::kPaper;
-  paper.actuator_lag = false;
+  PredictionModelOptions lag;
+  lag.actuator_lag = true;
   for (const auto& [label, m, w] :
        {std::tuple{std::string(""), PredictionModelOptions{}, NmpcWeights{}},
+        std::tuple{std::string(" (lag)"), lag, NmpcWeights{}},
         std::tuple{std::string(" (paper)"), paper, paper_weights()}}) {
     cases.push_back({"centralized" + label, Agent::kCentralized, make_centralized_ocp(h, m, w, l)});
     cases.push_back({"decentralized-tractor" + label, Agent::kTractor,

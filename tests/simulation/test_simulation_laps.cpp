@@ -1,14 +1,15 @@
 // Laps of the three structures on the figure-8: the shipped control loop against the virtual
 // vehicle (run_simulation), TRUE errors over the engaged samples.
 //
-// Error bounds come from the runs measured on 2026-12-20 (seed 1, N = 30, Ts = 0.1 s, RTI, on
-// the moving horizon estimator started from the first GNSS fixes, engaged after its warm-up;
+// Error bounds come from the runs measured on 2026-12-25 (seed 1, N = 30, Ts = 0.1 s, RTI, the
+// steered-axle prediction model on wet grass and eq. (1) on the ideal plant, on the moving
+// horizon estimator started from the first GNSS fixes, engaged after its warm-up;
 // docs/benchmarks.md), with margin. Measured means (tractor straight/curved, trailer
 // straight/curved), m:
-//   ideal:     all three 0.007/0.008 and 0.002/0.003 (decentralized trailer curved 0.010),
-//              maxima <= 0.068 (at the curvature jumps between straights and circles)
-//   wet-grass: centralized 0.026/0.051, 0.058/0.129; distributed 0.028/0.056, 0.074/0.145;
-//              decentralized 0.026/0.051, 0.067/0.148; maxima <= 0.35
+//   ideal:     all three 0.007/0.007 and 0.002/0.002 (decentralized trailer 0.003/0.018),
+//              maxima <= 0.067 (at the curvature jumps between straights and circles)
+//   wet-grass: centralized and distributed 0.025/0.039, 0.008/0.015; decentralized
+//              0.025/0.039, 0.008/0.019; maxima <= 0.086
 #include <gtest/gtest.h>
 
 #include <string>
@@ -83,9 +84,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(LapCase{ControllerStructure::kCentralized, "ideal", 0.015, 0.015, 0.10},
                       LapCase{ControllerStructure::kDecentralized, "ideal", 0.015, 0.015, 0.10},
                       LapCase{ControllerStructure::kDistributed, "ideal", 0.015, 0.015, 0.10},
-                      LapCase{ControllerStructure::kCentralized, "wet-grass", 0.04, 0.11, 0.45},
-                      LapCase{ControllerStructure::kDecentralized, "wet-grass", 0.04, 0.11, 0.45},
-                      LapCase{ControllerStructure::kDistributed, "wet-grass", 0.04, 0.11, 0.45}),
+                      LapCase{ControllerStructure::kCentralized, "wet-grass", 0.035, 0.015, 0.15},
+                      LapCase{ControllerStructure::kDecentralized, "wet-grass", 0.035, 0.015, 0.15},
+                      LapCase{ControllerStructure::kDistributed, "wet-grass", 0.035, 0.015, 0.15}),
     [](const auto& param_info) {
       std::string name = std::string(control::to_string(param_info.param.structure)) + "_" +
                          param_info.param.scenario;

@@ -1,7 +1,8 @@
 #pragma once
 // Test helper: Ipopt as the independent reference for dense box-constrained QPs,
 //   min 1/2 z'Hz + g'z  s.t.  lower <= z <= upper.
-// Tests using it link PkgConfig::IPOPT and call it from one thread only (NOTES.md).
+// Tests using it link PkgConfig::IPOPT and call it from one thread only (Ipopt 3.11 is not
+// thread-safe).
 
 #include <Eigen/Core>
 #include <IpIpoptApplication.hpp>

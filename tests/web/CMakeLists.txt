@@ -1,5 +1,5 @@
-# End-to-end tests of the field dashboard (issue #6): playwright-core drives Debian's Chromium
-# against a real `hitch serve` with its embedded virtual vehicle, one ctest test per scenario file.
+# End-to-end tests of the field dashboard: playwright-core drives Debian's Chromium against a real
+# `hitch serve` with its embedded virtual vehicle, one ctest test per scenario file.
 #
 # Needs: Node >= 20, /usr/bin/chromium (apt-get install -y chromium), this folder's node_modules
 # (npm --prefix tests/web ci; deploy/install-deps.sh installs all three) and the dashboard built

@@ -1,6 +1,6 @@
-// Shared support of the dashboard's end-to-end tests (issue #6): a real `hitch serve` with its
-// embedded virtual vehicle, Debian's Chromium driven by playwright-core, the API with the token,
-// the browser's console/page errors (any one fails the test) and the screenshots.
+// Shared support of the dashboard's end-to-end tests: a real `hitch serve` with its embedded
+// virtual vehicle, Debian's Chromium driven by playwright-core, the API with the token, the
+// browser's console/page errors (any one fails the test) and the screenshots.
 //
 // Environment (set by tests/web/CMakeLists.txt, or by hand):
 //   HITCH_EXE             the hitch executable (required)
@@ -9,7 +9,8 @@
 //                         that the service found exactly this folder.
 //   HITCH_SCREENSHOT_DIR  where the screenshots go (default: <tmp>/hitch-web-screenshots; never
 //                         inside the source tree)
-//   HITCH_CHROMIUM        the browser (default /usr/bin/chromium, see ../shared/NOTES.md)
+//   HITCH_CHROMIUM        the browser (default /usr/bin/chromium, Debian's package: playwright-core
+//                         downloads no browser of its own)
 //   HITCH_WEB_KEEP        "1": keep the temporary folders (data dir, server log) for a look
 //
 // One scenario per test file: scenario(name, async (s) => {...}) starts the server, waits until
@@ -38,7 +39,12 @@ export const READ_TOKEN = 'hitch-web-read-only-token-456789';
 /** A token of the right shape that is not the operator's. */
 export const WRONG_TOKEN = 'not-the-operator-token-987654321';
 
-/** The launch arguments that work on this machine (../shared/NOTES.md, "Browser tests"). */
+/**
+ * The Chromium launch arguments that work in a container without a user namespace sandbox and
+ * without a GPU or internet access: no sandbox, no GPU, and none of the first-run, update, sync and
+ * background requests a fresh profile would otherwise make. The profile folder is not among them:
+ * Playwright rejects --user-data-dir here and takes it as launchPersistentContext's first argument.
+ */
 const CHROMIUM_ARGS = [
   '--headless',
   '--no-sandbox',

@@ -42,7 +42,7 @@ void DecentralizedController::prepare(const ControllerInput& in) noexcept {
   preparation_wall_s_ = detail::prepare_pair(
       prepared_, horizon_.horizon_steps, tractor_, trailer_, runner_, clock_, in,
       [](const ControllerInput& input, OcpData& /*tractor*/, OcpData& trailer) noexcept {
-        // beta with psi_t held (SPEC 4)
+        // beta uses the current tractor yaw estimate, held over the horizon
         trailer.stage_params.row(0).setConstant(input.estimate(kPsiT));
       },
       fill_sample);

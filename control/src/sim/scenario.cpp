@@ -136,7 +136,6 @@ PredictionModelOptions prediction_model_for(const ScenarioOptions& scenario) {
                      : PredictionKinematics::kSteeredAxle;
   m.geometry = scenario.geometry;
   m.speed_mps = scenario.speed_mps;
-  m.actuator_lag = !(scenario.tractor_actuator.ideal && scenario.trailer_actuator.ideal);
   m.lag.tractor_time_constant_s = scenario.tractor_actuator.time_constant_s;
   m.lag.trailer_time_constant_s = scenario.trailer_actuator.time_constant_s;
   return m;

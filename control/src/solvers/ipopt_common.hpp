@@ -9,8 +9,9 @@
 
 namespace hitch::control::detail {
 
-/// Ipopt 3.11 + MUMPS crash when used from two threads at once (NOTES.md): every Ipopt call in
-/// the process (OCP backend, estimator reference, tests' reference QPs) holds this mutex.
+/// Ipopt 3.11 with MUMPS as packaged by Debian crashes when used from two threads at once: every
+/// Ipopt call in the process (OCP backend, estimator reference, tests' reference QPs) holds this
+/// mutex.
 std::mutex& ipopt_mutex();
 
 /// Ipopt's application status as a SolveStatus (anything unexpected is a numerical failure).

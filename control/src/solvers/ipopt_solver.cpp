@@ -350,7 +350,8 @@ IpoptSolver::IpoptSolver(OcpDefinition definition, const IpoptOptions& options)
     o.SetNumericValue("warm_start_mult_bound_push", 1e-9);
     o.SetNumericValue("mu_init", 1e-6);
   }
-  // Initialize("") so that a stray ./ipopt.opt cannot override these options (NOTES.md).
+  // Initialize() would read ./ipopt.opt, whose values override options set in code;
+  // Initialize("") reads no file.
   if (impl_->app->Initialize("") != Ipopt::Solve_Succeeded) {
     throw std::invalid_argument("ipopt: initialisation failed");
   }

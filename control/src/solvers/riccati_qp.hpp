@@ -195,7 +195,7 @@ class RiccatiQp {
       const MatXX& p = p_mat_[k + 1];
       const MatXX& a = lq.a[k];
       const MatXU& b = lq.b[k];
-      pa_.noalias() = p * a;
+      pa_.noalias() = p.lazyProduct(a);  // coefficient-based: no GEMM call for small sizes
       pb_.noalias() = p * b;
       hux_[k].noalias() = b.transpose() * pa_;
       huu_[k].noalias() = b.transpose() * pb_;
@@ -212,7 +212,7 @@ class RiccatiQp {
       llt_[k].compute(m_);
       if (llt_[k].info() != Eigen::Success) return false;
       k_mat_[k] = -llt_[k].solve(s_hux_);
-      p_new_.noalias() = a.transpose() * pa_;
+      p_new_.noalias() = a.transpose().lazyProduct(pa_);
       p_new_.diagonal() += lq.state_hessian;
       huu_k_.noalias() = huu_[k] * k_mat_[k];
       p_new_.noalias() += hux_[k].transpose() * k_mat_[k];

@@ -16,7 +16,7 @@ struct VehicleGeometry {
   double hitch_offset_m = 1.1;       ///< L_d: tractor rear axle to the hitch point, behind it.
 };
 
-/// The three slip/effectiveness parameters of the prediction model (SPEC 1). Nominal 1.
+/// The three slip/effectiveness parameters of the prediction model. Nominal 1.
 struct SlipParameters {
   double mu = 1.0;     ///< Longitudinal slip: effective speed is mu * v.
   double kappa = 1.0;  ///< Tractor steering effectiveness: effective angle kappa * delta_t.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// Configuration of the moving horizon estimator (SPEC 5, moving_horizon_estimator.hpp). Every
-/// sigma is a standard deviation; the estimator's weights are their inverse squares.
+/// Configuration of the moving horizon estimator (moving_horizon_estimator.hpp). Every sigma is a
+/// standard deviation; the estimator's weights are their inverse squares.
 
 #include <cstdint>
 

@@ -1,11 +1,11 @@
 #pragma once
 /// \file
-/// Nonlinear moving horizon estimator (NMHE, SPEC 5) of the six states and the slip parameters
-/// (mu, kappa, eta) from the two GNSS positions and the measured steering angles; yaws are not
-/// measured. Formulation after Rao, Rawlings & Mayne (2003, "Constrained state estimation for
-/// nonlinear discrete-time systems", IEEE TAC 48(2)) with the real-time Gauss-Newton iteration
-/// and arrival-cost update of Kuehl, Diehl, Kraus, Schloeder & Bock (2011, "A real-time
-/// algorithm for moving horizon state and parameter estimation", Comput. Chem. Eng. 35(1)).
+/// Nonlinear moving horizon estimator (NMHE) of the six states and the slip parameters (mu, kappa,
+/// eta) from the two GNSS positions and the measured steering angles; yaws are not measured.
+/// Formulation after Rao, Rawlings & Mayne (2003, "Constrained state estimation for nonlinear
+/// discrete-time systems", IEEE TAC 48(2)) with the real-time Gauss-Newton iteration and
+/// arrival-cost update of Kuehl, Diehl, Kraus, Schloeder & Bock (2011, "A real-time algorithm for
+/// moving horizon state and parameter estimation", Comput. Chem. Eng. 35(1)).
 ///
 /// Window of L <= N + 1 nodes t_0 .. t_{L-1} (t_{L-1} the newest measurement). Node "state"
 /// s_k = (x_k, p_k), p_k = (mu, kappa, eta)_k. Decision variables (n = 9 + 5 (L - 1)):

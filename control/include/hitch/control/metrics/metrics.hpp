@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Closed-loop performance metrics (SPEC 6; paper, Tables I and II): Euclidean tracking errors of
+/// Closed-loop performance metrics (the paper's Tables I and II): Euclidean tracking errors of
 /// tractor and trailer split into straight and curved parts, per-agent execution-time statistics,
 /// solver failures, fallback commands and input-bound violations. Pure computation: no I/O, no
 /// clock. The paper's field figures are included for side-by-side printing.
@@ -19,8 +19,8 @@
 
 namespace hitch::control {
 
-/// Curvature magnitude above which a reference point counts as "curved" (SPEC 6), 1/m. The
-/// figure-8's straights have curvature 0 and its curves 0.1 1/m (paper, section IV).
+/// Curvature magnitude above which a reference point counts as "curved", 1/m. The figure-8's
+/// straights have curvature 0 and its curves 0.1 1/m (paper, section IV).
 inline constexpr double kCurvedThresholdPerM = 1e-3;
 
 /// Tolerance on the steering limits before a command counts as a bound violation, rad.

@@ -27,8 +27,11 @@ struct PredictionModelOptions {
   VehicleGeometry geometry;  ///< L_t, L_i, L_d, m; all > 0.
   double speed_mps = 1.0;    ///< Nominal forward speed v, m/s; > 0.
   /// Predict the steering actuators' first-order lag as states (model/actuator_lag.hpp); the
-  /// decision inputs are then the commanded angles. false: the command is the actual angle.
-  bool actuator_lag = true;
+  /// decision inputs are then the commanded angles. false (the default): the command is taken
+  /// as the actual angle. Measured on wet grass (docs/tuning.md): with the lag states the
+  /// trailer's errors are about 10 % lower, at twice the solver's cost (eight states instead of
+  /// six for the centralized agent) and larger command steps at a mode switch.
+  bool actuator_lag = false;
   ActuatorLag lag;  ///< The actuators' time constants, s; > 0 (used with actuator_lag).
   /// Throws std::invalid_argument naming the field (prefix "model.").
   void validate() const;

@@ -1,13 +1,14 @@
 #pragma once
 /// \file
-/// The default reference of SPEC 3: the paper's space-based 8-shaped path (two straights and
-/// two circles of curvature 0.1 1/m).
+/// The default reference: the paper's space-based 8-shaped path (two straights and two circles of
+/// curvature 0.1 1/m).
 
 #include "hitch/control/path/path.hpp"
 
 namespace hitch::control {
 
-/// Geometry of the figure-8. Defaults (SPEC 3): r = 10 m, c = 22 m, lap about 160.1 m.
+/// Geometry of the figure-8. Defaults: r = 10 m (the paper's curvature 0.1 1/m), c = 22 m, lap
+/// about 160.1 m.
 struct FigureEightOptions {
   double radius_m = 10.0;         ///< r: radius of both circles, m.
   double center_offset_m = 22.0;  ///< c: circles centred at (-c, 0) and (c, 0), m.
@@ -17,7 +18,7 @@ struct FigureEightOptions {
   void validate() const;
 };
 
-/// SPEC 3 figure-8: circles of radius r centred at (-c, 0) and (c, 0), joined by the two internal
+/// The figure-8: circles of radius r centred at (-c, 0) and (c, 0), joined by the two internal
 /// tangent lines, which cross at the origin at +-alpha from the x axis, alpha = asin(r / c).
 /// Closed loop, segment order and arc lengths (straight length l = 2 sqrt(c^2 - r^2),
 /// circle length a = r (pi + 2 alpha)):

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
-/// Space-based horizon reference for one body (tractor or trailer), SPEC 3: the body projects
-/// its own position onto the path, searching a window around its last arc length (the figure-8
-/// crosses itself), and the horizon points are spaced v * Ts along the path from there. Yaw
-/// references are the path tangent.
+/// Space-based horizon reference for one body (tractor or trailer): the body projects its own
+/// position onto the path, searching a window around its last arc length (the figure-8 crosses
+/// itself), and the horizon points are spaced v * Ts along the path from there. Yaw references are
+/// the path tangent.
 
 #include <Eigen/Core>
 #include <memory>
@@ -42,7 +42,7 @@ struct HorizonReference {
   double progress_m = 0.0;
 };
 
-/// Space-based reference of one body (SPEC 3). Each update projects the body onto the path
+/// Space-based reference of one body. Each update projects the body onto the path
 /// within [last s - window_back_m, last s + window_ahead_m] (on the first call after reset(), a
 /// global heading-aware projection: Path::project_heading_aware with yaw_hint_rad, or the plain
 /// nearest point when nothing faces that heading), then places N + 1 points spaced speed_mps *

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// Reference paths made of lines and circular arcs (SPEC 3), in the local east/north frame:
-/// positions in metres, angles in radians counter-clockwise from east, arc length s in metres
-/// measured from the start of the first segment. Curvature is signed: + turns left.
+/// Reference paths made of lines and circular arcs, in the local east/north frame: positions in
+/// metres, angles in radians counter-clockwise from east, arc length s in metres measured from the
+/// start of the first segment. Curvature is signed: + turns left.
 
 #include <Eigen/Core>
 #include <cstddef>

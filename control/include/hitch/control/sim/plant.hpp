@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// The plant simulator: the "real vehicle" the NMPC controllers are tested against (SPEC 2).
-/// Derivation and every scenario number: docs/plant-model.md. Notation: e(a) = (cos a, sin a),
+/// The plant simulator: the "real vehicle" the NMPC controllers are tested against. Derivation and
+/// every scenario number: docs/plant-model.md. Notation: e(a) = (cos a, sin a),
 /// n(a) = (-sin a, cos a), beta = psi_t - psi_i, s = eta delta_i, b_t and b_i the bump yaw rates.
 ///
 /// Tractor (both kinematics), rear-axle centre P_t:

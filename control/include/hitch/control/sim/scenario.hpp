@@ -1,9 +1,8 @@
 #pragma once
 /// \file
-/// Configuration of the plant simulator (SPEC 2): which kinematics the "real vehicle" follows,
-/// its steering actuators, how the slip parameters drift, yaw-rate bumps, and sensor noise.
-/// Named, documented scenarios (every number in docs/plant-model.md): `ideal`, `wet-grass`,
-/// `constant-slip`.
+/// Configuration of the plant simulator: which kinematics the "real vehicle" follows, its steering
+/// actuators, how the slip parameters drift, yaw-rate bumps, and sensor noise. Named, documented
+/// scenarios (every number in docs/plant-model.md): `ideal`, `wet-grass`, `constant-slip`.
 
 #include <cstdint>
 #include <string>
@@ -85,8 +84,9 @@ ScenarioOptions scenario_by_name(std::string_view name);
 
 /// The prediction model of a controller that knows this simulated vehicle: its kinematics (eq. 1
 /// for kPredictionModel, the steered-axle chain for kExactChain), geometry and speed, and its
-/// actuators' lag as states with their time constants unless both actuators are ideal. What the
-/// offline commands predict with by default (the plant's slip, noise and bumps stay unknown).
+/// actuators' time constants (used if actuator_lag is turned on; it stays at its default, off).
+/// What the offline commands predict with by default (the plant's slip, noise and bumps stay
+/// unknown).
 PredictionModelOptions prediction_model_for(const ScenarioOptions& scenario);
 
 /// Names accepted by scenario_by_name(), in a fixed order: ideal, wet-grass, constant-slip.

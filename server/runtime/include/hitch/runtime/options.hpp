@@ -122,7 +122,8 @@ struct RuntimeOptions {
   /// v Ts apart (false: then they run ahead by (1 - mu) v Ts per step and pull the vehicle
   /// inwards on curves).
   bool reference_spacing_from_slip = true;
-  /// The path to follow in field east/north metres; null = the default figure-8 (SPEC 3).
+  /// The path to follow in field east/north metres; null = the default figure-8
+  /// (control::make_figure_eight()).
   std::shared_ptr<const control::Path> path;
   vio::GeodeticPoint field_origin = vio::kDefaultFieldOrigin;
   vio::BusAddresses addresses;

@@ -11,7 +11,7 @@
 namespace hitch::trajectory {
 
 /// tan(35 deg) / 1.4 m = 0.50015 1/m (radius 2.0 m): the tightest curvature the tractor can
-/// steer (SPEC 4: |delta_t| <= 35 deg; L_t = 1.4 m). Equal to
+/// steer (the paper's bound |delta_t| <= 35 deg and wheelbase L_t = 1.4 m). Equal to
 /// ImportOptions::for_vehicle({}, {}).max_curvature_per_m.
 inline constexpr double kTractorMaxCurvaturePerM = 0.5001482415783641;
 

@@ -2,7 +2,7 @@
 /// \file
 /// The virtual vehicle: the plant simulator (control::PlantSimulator) as a CAN node that speaks
 /// only frame bytes, so that the control runtime drives it exactly as it would drive the real
-/// tractor and trailer (SPEC 7, issue 4; docs/virtual-vehicle.md).
+/// tractor and trailer (docs/virtual-vehicle.md).
 ///
 /// Pure and time-driven: no clock, no thread, no socket. The caller passes the time in seconds
 /// since the start (monotonic, non-decreasing) and moves frames between the vehicle and a

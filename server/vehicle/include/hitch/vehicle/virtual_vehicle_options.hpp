@@ -13,16 +13,16 @@
 
 namespace hitch::vehicle {
 
-/// Everything that defines one virtual vehicle. Times in s, speeds in m/s. The defaults are those
-/// of SPEC 7 and issue 4: GNSS at 10 Hz, machine info and steering feedback at 10 Hz.
+/// Everything that defines one virtual vehicle. Times in s, speeds in m/s. The defaults: GNSS at
+/// 10 Hz, machine info and steering feedback at 10 Hz.
 struct VirtualVehicleOptions {
-  /// The simulated plant: kinematics, actuators, slip, bumps, sensor noise (SPEC 2). Its
-  /// speed_mps is the speed the operator drives at while the controller is alive.
+  /// The simulated plant: kinematics, actuators, slip, bumps, sensor noise. Its speed_mps is the
+  /// speed the operator drives at while the controller is alive.
   control::ScenarioOptions scenario = control::scenario_by_name("wet-grass");
   std::uint64_t seed = 1;  ///< Seed of every random process of the plant.
-  /// The path the TRUE tracking errors and progress are measured against, in the field's
-  /// east/north frame, m. Null: the default figure-8 (SPEC 3). The vehicle does not steer itself
-  /// along it; it only starts on it and measures.
+  /// The path the TRUE tracking errors and progress are measured against, in the field's east/north
+  /// frame, m. Null: the default figure-8. The vehicle does not steer itself along it; it only
+  /// starts on it and measures.
   std::shared_ptr<const control::Path> path;
   /// The tractor starts at this arc length of the path, m, aligned with the path's tangent, the
   /// trailer straight behind it. Finite.
