@@ -70,6 +70,16 @@ std::string paper_error_cell(double mean_m) {
   return pad_right(cell, kErrorW);
 }
 
+/// The header and rule of a Table I; `second_column` names the column after the controller.
+void append_table_i_header(std::string& out, const char* second_column) {
+  append_line(out, {pad_right("controller", kControllerW), pad_right(second_column, kSourceW),
+                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
+                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
+  append_line(
+      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
+            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+}
+
 // Table II column widths.
 constexpr std::size_t kAgentW = 21;  // "decentralized-trailer"
 constexpr std::size_t kStatW = 6;    // "median"
@@ -96,12 +106,7 @@ std::string format_table_i(const std::vector<RunSummary>& runs, bool with_paper)
                         ? "Table I: Euclidean tracking error, m (simulated: mean / max; paper "
                           "(field): mean)\n"
                         : "Table I: Euclidean tracking error, m (simulated: mean / max)\n";
-  append_line(out, {pad_right("controller", kControllerW), pad_right("source", kSourceW),
-                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
-                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
-  append_line(
-      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
-            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  append_table_i_header(out, "source");
   for (const auto& run : runs) {
     const control::TrackingErrors& e = run.metrics.errors;
     append_line(out, {pad_right(run.controller, kControllerW), pad_right(kSimulated, kSourceW),
@@ -125,12 +130,7 @@ std::string format_table_i(const std::vector<RunSummary>& runs, bool with_paper)
 
 std::string format_table_i_seeds(const std::vector<RunSummary>& runs) {
   std::string out = "Table I per seed: Euclidean tracking error, m (simulated: mean / max)\n";
-  append_line(out, {pad_right("controller", kControllerW), pad_right("seed", kSourceW),
-                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
-                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
-  append_line(
-      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
-            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  append_table_i_header(out, "seed");
   for (const auto& run : runs) {
     const control::TrackingErrors& e = run.metrics.errors;
     append_line(out, {pad_right(run.controller, kControllerW),
@@ -148,12 +148,7 @@ std::string format_table_i_mean(const std::vector<RunSummary>& means, int seeds)
                     " seeds (" + source +
                     ": the seeds' mean / max averaged; paper (field): "
                     "mean)\n";
-  append_line(out, {pad_right("controller", kControllerW), pad_right("source", kSourceW),
-                    pad_right("tractor straight", kErrorW), pad_right("tractor curved", kErrorW),
-                    pad_right("trailer straight", kErrorW), pad_right("trailer curved", kErrorW)});
-  append_line(
-      out, {std::string(kControllerW, '-'), std::string(kSourceW, '-'), std::string(kErrorW, '-'),
-            std::string(kErrorW, '-'), std::string(kErrorW, '-'), std::string(kErrorW, '-')});
+  append_table_i_header(out, "source");
   for (const auto& run : means) {
     const control::TrackingErrors& e = run.metrics.errors;
     append_line(out, {pad_right(run.controller, kControllerW), pad_right(source, kSourceW),

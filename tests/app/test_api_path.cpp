@@ -28,6 +28,18 @@ int column(const json& samples, std::string_view name) {
   return -1;
 }
 
+/// After a hand-back at the end of the path: the status is standby with path_complete and no
+/// trip fault, and run `run_id` has ended (returned).
+json expect_standby_and_ended_run(LiveService& svc, std::int64_t run_id) {
+  const json done = svc.status();
+  EXPECT_EQ(done["supervisor"]["state"], "standby");
+  EXPECT_EQ(done["supervisor"]["path_complete"], true);
+  EXPECT_EQ(done["supervisor"]["trip_faults"], json::array());
+  EXPECT_TRUE(poll_until(
+      [&] { return svc.get_json("/api/v1/runs/" + std::to_string(run_id))["state"] == "ended"; }));
+  return svc.get_json("/api/v1/runs/" + std::to_string(run_id));
+}
+
 TEST(ApiPath, EngagingFarFromTheActivatedPathIsRefusedWithTheFigures) {
   // The embedded vehicle stays where it is when a path is activated.
   LiveService svc([](ServeConfig& c) { c.place_on_activated_path = false; });
@@ -131,13 +143,7 @@ TEST(ApiPath, AnOpenPathShowsItsProgressAndEndsTheRunCompleted) {
 
   // The status and the run: standby, not a fault; the run completed.
   ASSERT_TRUE(svc.wait_until([](const json& x) { return x["run"].is_null(); }));
-  const json done = svc.status();
-  EXPECT_EQ(done["supervisor"]["state"], "standby");
-  EXPECT_EQ(done["supervisor"]["path_complete"], true);
-  EXPECT_EQ(done["supervisor"]["trip_faults"], json::array());
-  ASSERT_TRUE(poll_until(
-      [&] { return svc.get_json("/api/v1/runs/" + std::to_string(run_id))["state"] == "ended"; }));
-  const json run = svc.get_json("/api/v1/runs/" + std::to_string(run_id));
+  const json run = expect_standby_and_ended_run(svc, run_id);
   EXPECT_EQ(run["outcome"], "completed") << run.dump();
   EXPECT_EQ(run["reason"].get<std::string>().rfind(
                 "path complete: the tractor reached the end of the path at 1", 0),
@@ -214,13 +220,7 @@ TEST(ApiPath, AFieldPatternUploadedAsGeoJsonIsDrivenToItsEnd) {
   ASSERT_TRUE(
       svc.wait_until([](const json& s) { return s["run"].is_null(); }, std::chrono::seconds(120)))
       << svc.status().dump();
-  const json done = svc.status();
-  EXPECT_EQ(done["supervisor"]["state"], "standby");
-  EXPECT_EQ(done["supervisor"]["path_complete"], true);
-  EXPECT_EQ(done["supervisor"]["trip_faults"], json::array());
-  ASSERT_TRUE(poll_until(
-      [&] { return svc.get_json("/api/v1/runs/" + std::to_string(run_id))["state"] == "ended"; }));
-  const json run = svc.get_json("/api/v1/runs/" + std::to_string(run_id));
+  const json run = expect_standby_and_ended_run(svc, run_id);
   EXPECT_EQ(run["outcome"], "completed") << run.dump();
   const json summary = svc.get_json("/api/v1/runs/" + std::to_string(run_id) + "/summary");
   const json& trailer = summary["errors_m"]["trailer"];

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "hitch/control/ocp/agent_ocps.hpp"
 #include "serve_config.hpp"
 #include "support/invalid_argument.hpp"
 
@@ -209,6 +210,14 @@ TEST(ServeConfigExamples, JsonIsTheSameAsToml) {
             t.runtime.controller.limits.tractor_max_rad);
   EXPECT_EQ(j.engage_at_start_set, t.engage_at_start_set);
   EXPECT_EQ(serve_config_json(j), serve_config_json(t));
+}
+
+TEST(ServeConfigExamples, PaperWeightsFileSetsThePapersWeightsAndNothingElse) {
+  const ServeConfig c = load_serve_config(kSource / "deploy/tuning/paper-weights.toml");
+  ServeConfig expected = default_serve_config();
+  expected.runtime.controller.weights = hitch::control::paper_weights();
+  EXPECT_EQ(serve_config_json(c), serve_config_json(expected));
+  EXPECT_NE(serve_config_json(c), serve_config_json(default_serve_config()));
 }
 
 TEST(ServeConfigExamples, ListEveryKeyAndTheDocsDescribeIt) {

@@ -39,17 +39,19 @@ struct PredictionModelOptions {
   [[nodiscard]] ModelParameters parameters() const noexcept;
 };
 
-/// Weights of all agents, tuned for the steered-axle model with actuator lag states on the
-/// wet-grass figure-8 and a field pattern (docs/tuning.md has the table: what was varied, over
+/// Weights of all agents, tuned for the steered-axle model on the wet-grass figure-8 (seeds
+/// 1-10) and checked on a field pattern (docs/tuning.md has the tables: what was varied, over
 /// which seeds). The paper's (eq. 11 for CeNMPC, eq. 22 for the subsystems; its S has a 7th
 /// entry for a speed state) are paper_weights() below. Against the paper: the tractor's R is 5
 /// instead of 10 (Q/R = 0.2, S = 10 Q); the trailer's Q/R is 3 instead of 0.1, i.e. its
 /// position weighs 30 times more against its input. The paper had to keep the trailer weights
 /// small because its CeNMPC oscillated otherwise; that came from eq. (1), whose trailer-input
 /// gain has the wrong sign for a steered axle (model/tractor_trailer_model.hpp), and it does
-/// not happen with the steered-axle model. rho_2 = 0.01 makes the cooperative tractor weigh the
-/// trailer's error as CeNMPC does (rho_2 Q_2 = the centralized trailer weights), instead of ten
-/// times more than its own error, which made the two agents correct one trailer error twice.
+/// not happen with the steered-axle model. Still larger trailer weights lower the trailer's
+/// error a little more but move its actuator much more (three times these: 12 % lower error,
+/// 56 % more steering motion). rho_2 = 0.01 makes the cooperative tractor weigh the trailer's
+/// error as CeNMPC does (rho_2 Q_2 = the centralized trailer weights); measured, rho_2 from
+/// 0.001 to 1 moves the mean errors by less than 1 mm with these weights.
 struct NmpcWeights {
   std::array<double, 6> centralized_q{1, 1, 0, 0.03, 0.03, 0};
   std::array<double, 2> centralized_r{5, 0.01};
