@@ -95,7 +95,7 @@ db::EventRow RunRecorder::to_row(const runtime::RuntimeEvent& e, std::int64_t ru
     case runtime::EventKind::kStateChanged:
       d["from"] = runtime::to_string(e.from_state);
       d["to"] = runtime::to_string(e.to_state);
-      d["faults"] = fault_names(e.faults);
+      d["faults"] = runtime::fault::names(e.faults);
       if (e.path_complete) {
         d["reason"] = "path_complete";
         d["path"] = path_figures_json(e.figures);
@@ -103,13 +103,13 @@ db::EventRow RunRecorder::to_row(const runtime::RuntimeEvent& e, std::int64_t ru
       if ((e.faults & runtime::fault::kOffPath) != 0) d["off_path"] = path_figures_json(e.figures);
       break;
     case runtime::EventKind::kFaultRaised:
-      d["faults"] = fault_names(e.faults);
+      d["faults"] = runtime::fault::names(e.faults);
       if ((e.faults & runtime::fault::kOffPath) != 0) d["off_path"] = path_figures_json(e.figures);
       break;
-    case runtime::EventKind::kFaultCleared: d["faults"] = fault_names(e.faults); break;
+    case runtime::EventKind::kFaultCleared: d["faults"] = runtime::fault::names(e.faults); break;
     case runtime::EventKind::kRequestRefused:
       d["refusal"] = runtime::to_string(e.refusal);
-      d["faults"] = fault_names(e.faults);
+      d["faults"] = runtime::fault::names(e.faults);
       if (e.refusal == runtime::Refusal::kNotOnPath) {
         d["acquisition"] = path_figures_json(e.figures);
       } else if (e.refusal == runtime::Refusal::kPathComplete) {
@@ -176,7 +176,7 @@ void RunRecorder::on_event(const runtime::RuntimeEvent& e) {
       begin(e.to_mode, e.time_ns);
     } else if (e.from_state == SupervisorState::kEngaged) {
       if (e.to_state == SupervisorState::kSafeState) {
-        std::string reason = "safe state: " + fault_names(e.faults);
+        std::string reason = "safe state: " + runtime::fault::names(e.faults);
         if ((e.faults & runtime::fault::kOffPath) != 0) {
           reason += " (" + describe_off_path(e.figures) + ")";
         }

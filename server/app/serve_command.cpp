@@ -44,7 +44,7 @@ void handle_operator_request(runtime::Runtime& rt) {
                  runtime::to_string(r.state));
   } else {
     spdlog::warn("{} (SIGUSR{}) refused: {} (faults: {})", engage ? "engage" : "disengage",
-                 engage ? 1 : 2, runtime::to_string(r.refusal), fault_names(r.faults));
+                 engage ? 1 : 2, runtime::to_string(r.refusal), runtime::fault::names(r.faults));
   }
 }
 

@@ -244,8 +244,9 @@ Service::Service(const ServeConfig& config_in, const ServiceOptions& options)
   settings.stream_rate_hz = config.http.stream_rate_hz;
   settings.import_options = import;
   settings.store_file = db_file;
-  ApiServices services{p.rt.get(),       p.hub.get(),     p.store.get(),
-                       p.recorder.get(), p.metrics.get(), p.stream.get()};
+  ApiServices services{
+      p.rt.get(),     p.hub.get(), p.store.get(), p.recorder.get(), p.metrics.get(),
+      p.stream.get(), {}};
   if (embedded != nullptr && config.place_on_activated_path) {
     services.on_path_followed = [embedded](const std::shared_ptr<const control::Path>& path) {
       embedded->relocate(path);

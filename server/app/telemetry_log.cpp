@@ -11,17 +11,6 @@
 
 namespace hitch::app {
 
-std::string fault_names(std::uint32_t faults) {
-  std::string out;
-  for (int bit = 0; bit < runtime::fault::kCount; ++bit) {
-    const std::uint32_t b = 1u << bit;
-    if ((faults & b) == 0) continue;
-    if (!out.empty()) out += ",";
-    out += runtime::fault::name(b);
-  }
-  return out.empty() ? "none" : out;
-}
-
 TelemetryLog::TelemetryLog(const std::string& csv_path) {
   if (csv_path.empty()) return;
   csv_.open(csv_path, std::ios::out | std::ios::trunc);
@@ -46,17 +35,22 @@ void TelemetryLog::on_event(const runtime::RuntimeEvent& e) {
       break;
     case EventKind::kStateChanged:
       if (e.to_state == runtime::SupervisorState::kSafeState) {
-        spdlog::warn(
-            "SAFE STATE: steering held, guidance not active (faults: {}{})", fault_names(e.faults),
-            (e.faults & runtime::fault::kOffPath) != 0 ? "; " + describe_off_path(e.figures)
-                                                       : std::string());
+        spdlog::warn("SAFE STATE: steering held, guidance not active (faults: {}{})",
+                     runtime::fault::names(e.faults),
+                     (e.faults & runtime::fault::kOffPath) != 0
+                         ? "; " + describe_off_path(e.figures)
+                         : std::string());
       } else {
         spdlog::info("supervisor {} -> {}", runtime::to_string(e.from_state),
                      runtime::to_string(e.to_state));
       }
       break;
-    case EventKind::kFaultRaised: spdlog::warn("fault raised: {}", fault_names(e.faults)); break;
-    case EventKind::kFaultCleared: spdlog::info("fault cleared: {}", fault_names(e.faults)); break;
+    case EventKind::kFaultRaised:
+      spdlog::warn("fault raised: {}", runtime::fault::names(e.faults));
+      break;
+    case EventKind::kFaultCleared:
+      spdlog::info("fault cleared: {}", runtime::fault::names(e.faults));
+      break;
     case EventKind::kRequestRefused:
       if (e.refusal == runtime::Refusal::kNotOnPath) {
         spdlog::warn("request refused: not_on_path: {}", describe_acquisition(e.figures));
@@ -64,7 +58,7 @@ void TelemetryLog::on_event(const runtime::RuntimeEvent& e) {
         spdlog::warn("request refused: path_complete: {}", describe_path_end(e.figures));
       } else {
         spdlog::warn("request refused: {} (faults: {})", runtime::to_string(e.refusal),
-                     fault_names(e.faults));
+                     runtime::fault::names(e.faults));
       }
       break;
     case EventKind::kPathChanged: spdlog::info("path changed (sample {})", e.sample_index); break;

@@ -13,9 +13,6 @@
 
 namespace hitch::app {
 
-/// "tractor_gnss_stale,trailer_gnss_stale" for a fault mask ("none" for 0).
-[[nodiscard]] std::string fault_names(std::uint32_t faults);
-
 class TelemetryLog final : public TelemetryObserver {
  public:
   /// Opens `csv_path` (empty: no CSV); throws std::system_error naming the file.

@@ -606,7 +606,9 @@ TEST(OpenPath, AJumpOfTheFixesWhileEngagedIsTheSupervisorsBusinessNotARestart) {
   const std::uint64_t tripped_at = rig.telemetry.index;
   for (int i = 0; i < 5; ++i) rig.step();
   for (const RuntimeEvent& e : rig.events) {
-    if (e.kind == EventKind::kEstimatorRestarted) EXPECT_GE(e.sample_index, tripped_at);
+    if (e.kind == EventKind::kEstimatorRestarted) {
+      EXPECT_GE(e.sample_index, tripped_at);
+    }
   }
 }
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include "hitch/runtime/supervisor.hpp"
 
 namespace hitch::runtime {
@@ -23,6 +26,18 @@ Supervisor engaged_supervisor() {
   EXPECT_EQ(s.update(healthy(), Request::kEngage).refusal, Refusal::kNone);
   EXPECT_EQ(s.state(), SupervisorState::kEngaged);
   return s;
+}
+
+TEST(FaultNames, SetBitsInBitOrderOrNone) {
+  EXPECT_EQ(fault::names(0), "none");
+  EXPECT_EQ(fault::names(fault::kOffPath | fault::kTractorGnssStale),
+            "tractor_gnss_stale,off_path");
+  EXPECT_EQ(fault::names(fault::kWatchdog), "watchdog");
+  std::uint32_t all = 0;
+  for (int bit = 0; bit < fault::kCount; ++bit) all |= 1u << bit;
+  const std::string every = fault::names(all);
+  EXPECT_EQ(std::count(every.begin(), every.end(), ','), fault::kCount - 1);
+  EXPECT_EQ(every.find("none"), std::string::npos);
 }
 
 TEST(Supervisor, WaitsForTheEstimatorThenEngagesOnRequestOnly) {

@@ -52,6 +52,17 @@ std::string_view name(std::uint32_t bit) noexcept {
     default: return "";
   }
 }
+
+std::string names(std::uint32_t faults) {
+  std::string out;
+  for (int bit = 0; bit < kCount; ++bit) {
+    const std::uint32_t b = 1u << bit;
+    if ((faults & b) == 0) continue;
+    if (!out.empty()) out += ",";
+    out += name(b);
+  }
+  return out.empty() ? "none" : out;
+}
 }  // namespace fault
 
 Supervisor::Supervisor(const SupervisorOptions& options) : options_(options) {

@@ -67,17 +67,6 @@ bool has_event(const runtime::SampleResult& r, runtime::EventKind kind) noexcept
   return false;
 }
 
-std::string fault_list(std::uint32_t faults) {
-  std::string out;
-  for (int bit = 0; bit < runtime::fault::kCount; ++bit) {
-    const std::uint32_t b = 1u << bit;
-    if ((faults & b) == 0) continue;
-    if (!out.empty()) out += ",";
-    out += runtime::fault::name(b);
-  }
-  return out.empty() ? "none" : out;
-}
-
 std::string fixed(double value, int decimals) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
@@ -180,7 +169,7 @@ std::string describe_end(const SimulationResult& r) {
       if (r.engaged()) return out + "after " + engaged + " (" + fixed(r.progress_m, 1) + " m)";
       out += "before guidance engaged (supervisor " +
              std::string(runtime::to_string(r.final_state)) +
-             ", faults: " + fault_list(r.final_faults);
+             ", faults: " + runtime::fault::names(r.final_faults);
       for (auto e = r.events.rbegin(); e != r.events.rend(); ++e) {
         if (e->kind == runtime::EventKind::kRequestRefused) {
           out += "; last refusal: " + std::string(runtime::to_string(e->refusal));
@@ -192,7 +181,7 @@ std::string describe_end(const SimulationResult& r) {
     case RunEnd::kDisengaged: {
       std::string out = "guidance stopped after " + engaged + ", " + fixed(r.progress_m, 1) +
                         " m: engaged -> " + std::string(runtime::to_string(r.final_state));
-      if (r.trip_faults != 0) out += " (trip faults: " + fault_list(r.trip_faults) + ")";
+      if (r.trip_faults != 0) out += " (trip faults: " + runtime::fault::names(r.trip_faults) + ")";
       std::string kinds;
       for (const runtime::RuntimeEvent& e : r.events) {
         if (static_cast<std::int64_t>(e.sample_index) != r.samples - 1) continue;

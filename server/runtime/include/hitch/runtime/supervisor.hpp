@@ -17,6 +17,7 @@
 /// command with status "not intended to steer" and the trailer axle told to hold its angle.
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 #include "hitch/runtime/options.hpp"
@@ -50,6 +51,9 @@ inline constexpr std::uint32_t kAgeFaults =
     kTractorGnssStale | kTrailerGnssStale | kTractorSteerStale | kTrailerFeedbackStale;
 /// Stable snake_case name of one bit ("tractor_gnss_stale"), "" for an unknown bit.
 [[nodiscard]] std::string_view name(std::uint32_t bit) noexcept;
+/// The names of the set bits, comma-separated in bit order ("tractor_gnss_stale,off_path"),
+/// or "none". Allocates: for logs, events and reports, not the control step.
+[[nodiscard]] std::string names(std::uint32_t faults);
 }  // namespace fault
 
 /// What the loop observed this sample.
