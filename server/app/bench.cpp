@@ -209,10 +209,8 @@ CLI::App* add_bench_subcommand(CLI::App& app, BenchArgs& a) {
                       ". Here: the threads of the per-agent table; the wall-time table has both")
       ->capture_default_str()
       ->type_name("1|2");
-  cmd->add_option("--config", a.config_path,
-                  "A hitch serve configuration file whose control sections apply (as for sim)")
-      ->type_name("FILE");
-  cmd->add_option("--set", a.settings, "KEY=VALUE of the configuration file (as for sim)")
+  cmd->add_option("--config", a.config_path, kConfigHelp)->type_name("FILE");
+  cmd->add_option("--set", a.settings, kSetHelp)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("KEY=VALUE");
   cmd->add_option("--json", a.json_path, "Write the figures as JSON (times in us)")

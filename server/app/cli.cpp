@@ -109,14 +109,8 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
                  "Moving horizon estimator's solver: rti (real time), ipopt (reference)")
       ->capture_default_str()
       ->type_name("NAME");
-  cmd.add_option("--config", a.config_path,
-                 "A hitch serve configuration file (TOML or JSON): the keys it sets in [guidance], "
-                 "[controller], [estimator], [loop], [supervisor] and [vehicle] apply to the "
-                 "simulated loop, on top of the other flags")
-      ->type_name("FILE");
-  cmd.add_option("--set", a.settings,
-                 "KEY=VALUE: one key of the configuration file in those sections, after "
-                 "--config (repeatable), e.g. controller.model.actuator_lag=true")
+  cmd.add_option("--config", a.config_path, kConfigHelp)->type_name("FILE");
+  cmd.add_option("--set", a.settings, kSetHelp)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("KEY=VALUE");
   cmd.add_option("--model", a.model,

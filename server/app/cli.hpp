@@ -39,6 +39,15 @@ inline constexpr const char* kAgentThreadsHelp =
     "rti solver only, Ipopt is not thread-safe). Default 1, measured: waking the worker for a "
     "~10 us agent phase costs ~60 us on a 2-core computer (docs/benchmarks.md)";
 
+/// Help texts of --config and --set (sim, compare, bench).
+inline constexpr const char* kConfigHelp =
+    "A hitch serve configuration file (TOML or JSON): the keys it sets in [guidance], "
+    "[controller], [estimator], [loop], [supervisor] and [vehicle] apply to the simulated loop, "
+    "on top of the other flags";
+inline constexpr const char* kSetHelp =
+    "KEY=VALUE: one key of the configuration file in those sections, after --config "
+    "(repeatable), e.g. controller.model.actuator_lag=true";
+
 /// Throws std::invalid_argument "--agent-threads must be 1 or 2 (got N)" for other values.
 void check_agent_threads(int agent_threads);
 
